@@ -22,5 +22,5 @@ pub mod kinematics;
 pub mod robot;
 
 pub use error::{AloaError, UrdfError};
-pub use kinematics::KinematicsData;
+pub use kinematics::{forward_kinematics, KinematicsData};
 pub use robot::Robot;

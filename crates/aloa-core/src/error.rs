@@ -1,0 +1,76 @@
+//! Set-up errors: loading a model, building a scene, sizing a workspace.
+//!
+//! The hot path (`step`, `solve`) never returns these: its outcome is a status enum.
+//! Errors here carry context (which joint, which size) so a user can fix the input.
+
+use thiserror::Error;
+
+/// Why a URDF could not be turned into a [`Robot`](crate::Robot).
+#[derive(Debug, Error)]
+pub enum UrdfError {
+    /// The file could not be read.
+    #[error("cannot read URDF file {path}: {source}")]
+    Io {
+        path: String,
+        #[source]
+        source: std::io::Error,
+    },
+    /// The text is not well-formed XML or not a URDF document.
+    #[error("malformed URDF: {0}")]
+    Parse(String),
+    /// A joint names a link that the document does not define.
+    #[error("joint `{joint}` refers to unknown link `{link}`")]
+    UnknownLink { joint: String, link: String },
+    /// The requested base or tip link is not in the document.
+    #[error("no link named `{0}` in the URDF")]
+    NoSuchLink(String),
+    /// The tip cannot be reached from the base by following joints parent→child.
+    #[error("tip link `{tip}` is not reachable from base link `{base}`")]
+    Unreachable { base: String, tip: String },
+    /// A link is the child of several joints, or the joints form a loop.
+    #[error("the joint graph is not a tree: {0}")]
+    NotATree(String),
+    /// Two links or two joints share a name.
+    #[error("duplicate {kind} name `{name}`")]
+    Duplicate { kind: &'static str, name: String },
+    /// The chain holds a joint type that a serial position-controlled arm cannot use.
+    #[error("joint `{joint}` has unsupported type `{kind}` (floating, planar and spherical joints are not supported)")]
+    UnsupportedJoint { joint: String, kind: String },
+    /// No default tip could be chosen.
+    #[error("cannot choose a tip link: {0}; pass the tip link explicitly")]
+    AmbiguousTip(String),
+    /// The chain has no movable joint.
+    #[error("the chain from `{base}` to `{tip}` has no movable joint")]
+    NoJoints { base: String, tip: String },
+    /// A number in the document is NaN/infinite, or a limit is inconsistent.
+    #[error("joint `{joint}`: {what}")]
+    BadValue { joint: String, what: String },
+}
+
+/// Every error that setting up aloa can return.
+#[derive(Debug, Error)]
+pub enum AloaError {
+    /// A model could not be loaded.
+    #[error(transparent)]
+    Urdf(#[from] UrdfError),
+    /// An array has the wrong length.
+    #[error("{what}: expected length {expected}, got {got}")]
+    SizeMismatch {
+        what: &'static str,
+        expected: usize,
+        got: usize,
+    },
+    /// A value is NaN or infinite where a finite number is needed.
+    #[error("{what}: values must be finite")]
+    NotFinite { what: &'static str },
+    /// A setting is out of its valid range.
+    #[error("invalid setting `{name}`: {reason}")]
+    InvalidSetting { name: &'static str, reason: String },
+    /// A link or obstacle index is out of range.
+    #[error("{what} index {index} out of range (have {len})")]
+    IndexOutOfRange {
+        what: &'static str,
+        index: usize,
+        len: usize,
+    },
+}
