@@ -418,11 +418,8 @@ fn collision_primitives(
                 urdf_rs::Geometry::Sphere { radius } => (0.0, radius),
                 _ => continue,
             };
-            if !finite_pose(&col.origin)
-                || !(half.is_finite() && radius.is_finite())
-                || half < 0.0
-                || radius < 0.0
-            {
+            let sizes_ok = half.is_finite() && radius.is_finite() && half >= 0.0 && radius >= 0.0;
+            if !finite_pose(&col.origin) || !sizes_ok {
                 return Err(UrdfError::BadValue {
                     joint: format!("(link {name})"),
                     what: "collision geometry has a negative or non-finite size".into(),
