@@ -8,19 +8,52 @@
 //! pair (eq. 4/5), and joint limits folded into bounds (eq. 13); the QP is solved by the
 //! paper's projection iteration (eq. 19).
 //!
-//! The crate follows a model/workspace split: immutable models ([`Robot`], the scene's
-//! obstacles) and workspaces that own every buffer an algorithm needs, sized once.
+//! The crate follows a model/workspace split: immutable models ([`Robot`], [`Scene`]) and
+//! workspaces that own every buffer an algorithm needs, sized once
+//! ([`KinematicsData`], [`DistanceData`], [`Controller`]).
 //!
 //! | module | concept |
 //! |---|---|
-//! | [`robot`] | the kinematic model, loaded from URDF |
+//! | [`robot`] | the kinematic model, loaded from URDF; link geometry |
 //! | [`kinematics`] | forward kinematics, point Jacobians and their time derivatives |
-//! | [`error`] | set-up errors (bad URDF, wrong sizes) |
+//! | [`distance`] | obstacles and link–obstacle distances (parry) |
+//! | [`scheme`] | the QP of eq. 14–17: eq. 6, eq. 4/5, eq. 13 |
+//! | [`qp`] | the eq.-19 solver and the Clarabel oracle |
+//! | [`controller`] | `step()`: one control tick |
+//! | [`path`] | desired tip paths with exact derivatives |
+//! | [`sim`] | whole-trajectory simulation and its summary |
+//! | [`scenario`] | the paper's eight scenarios |
+//! | [`error`] | set-up errors |
+//!
+//! ```
+//! use aloa_core::{scenario, simulate, Controller, Robot, SimOptions};
+//! let fig3 = scenario("fig3").unwrap();
+//! let robot = Robot::pa10();
+//! let mut ctrl = Controller::new(&robot, &fig3.obstacle.scene(), fig3.settings()).unwrap();
+//! let options = SimOptions { duration: Some(0.5), dt: 0.01, ..SimOptions::default() };
+//! let traj = simulate(&mut ctrl, &fig3.path.curve(), &options, None).unwrap();
+//! let summary = traj.summary(robot.limits(), 0.05);
+//! assert!(summary.collision_intervals.is_empty());
+//! ```
 
+pub mod controller;
+pub mod distance;
 pub mod error;
 pub mod kinematics;
+pub mod path;
+pub mod qp;
 pub mod robot;
+pub mod scenario;
+pub mod scheme;
+pub mod sim;
 
+pub use controller::{Controller, ControllerSettings, Fallback, StepOutput, StepStatus};
+pub use distance::{DistanceData, LinkCapsule, Obstacle, ObstacleShape, Pair, Scene};
 pub use error::{AloaError, UrdfError};
 pub use kinematics::{forward_kinematics, KinematicsData};
-pub use robot::Robot;
+pub use path::{CurveShape, Path, PathPoint, PlanarCurve, WaypointPath};
+pub use qp::{ClarabelOracle, PcSettings, PcSolver, QpInfo, QpProblem, QpSolver, QpSolverKind, QpStatus};
+pub use robot::{LinkGeometry, Robot};
+pub use scenario::{scenario, PaperObstacle, PaperPath, Scenario, SCENARIOS};
+pub use scheme::{Scheme, SchemeSettings};
+pub use sim::{simulate, SimOptions, Summary, Trajectory};

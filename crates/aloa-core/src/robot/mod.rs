@@ -14,9 +14,12 @@
 //! `k`-th movable joint; a point "on body k" is moved by joints `1..=k` only.
 
 mod chain;
+mod link_geometry;
 mod urdf;
 
 pub use chain::{ChainPoint, LinkSegment};
+pub use link_geometry::{LinkGeometry, LinkShape};
+pub use urdf::ALOA_URDF_NAMESPACE;
 
 use nalgebra::{DVector, Isometry3, Unit, Vector3};
 
