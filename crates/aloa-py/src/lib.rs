@@ -1,1 +1,52 @@
+//! `aloa._aloa`: the private extension module behind the `aloa` Python package.
+//!
+//! Each Python class wraps one core type and holds no logic of its own:
+//!
+//! | Python | core |
+//! |---|---|
+//! | `Robot` | [`aloa_core::Robot`] (+ the kinematics queries at a state) |
+//! | `Obstacle`, `Scene`, `Pair` | [`aloa_core::Obstacle`], [`aloa_core::Scene`], [`aloa_core::Pair`] |
+//! | `Controller`, `StepOutput` | [`aloa_core::Controller`], [`aloa_core::StepOutput`] |
+//! | `solve_qp`, `QpResult` | [`aloa_core::QpProblem`] solved by [`aloa_core::PcSolver`] / [`aloa_core::ClarabelOracle`] |
+//! | `Path` | [`aloa_core::PlanarCurve`], [`aloa_core::WaypointPath`] |
+//! | `simulate`, `Trajectory` | [`aloa_core::simulate`], [`aloa_core::Trajectory`], [`aloa_core::Summary`] |
+//! | `Scenario`, `scenario` | [`aloa_core::Scenario`], [`aloa_core::scenario`] |
+//!
+//! numpy float64 arrays in and out ([`convert`]); errors mapped in one place ([`errors`]);
+//! no Rust panic reaches Python (every core call runs under [`errors::guard`]).
 
+mod controller;
+mod convert;
+mod errors;
+mod path;
+mod qp;
+mod robot;
+mod scenario;
+mod scene;
+mod sim;
+
+use pyo3::prelude::*;
+
+#[pymodule]
+fn _aloa(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("AloaError", py.get_type::<errors::AloaError>())?;
+    m.add("UrdfError", py.get_type::<errors::UrdfError>())?;
+    m.add_class::<robot::PyRobot>()?;
+    m.add_class::<scene::PyObstacle>()?;
+    m.add_class::<scene::PyScene>()?;
+    m.add_class::<scene::PyPair>()?;
+    m.add_class::<controller::PyController>()?;
+    m.add_class::<controller::PyStepOutput>()?;
+    m.add_class::<qp::PyQpResult>()?;
+    m.add_class::<path::PyPath>()?;
+    m.add_class::<sim::PyTrajectory>()?;
+    m.add_class::<scenario::PyScenario>()?;
+    m.add_function(wrap_pyfunction!(qp::solve_qp, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario::scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario::scenarios, m)?)?;
+    m.add("SETTING_NAMES", controller::SETTING_NAMES.to_vec())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

@@ -1,0 +1,333 @@
+//! `aloa.Controller` and `aloa.StepOutput`: wrap [`aloa_core::Controller`] (one control
+//! tick per `step`). The keyword settings shared by `Controller`, `simulate` and
+//! `Scenario.simulate` are read in one place, [`settings_from`].
+
+use crate::convert::{array1, array2, array_matrix, vector, vector3, Finite};
+use crate::errors::{catch, from_core, from_scene, guard, internal, value_error};
+use crate::robot::PyRobot;
+use crate::scene::{isometry, PyScene};
+use aloa_core::qp::QpSolverKind;
+use aloa_core::{Controller, ControllerSettings, Fallback, Scheme, StepOutput};
+use numpy::PyArray1;
+use pyo3::exceptions::PyTypeError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+/// The keyword settings, with what each one must be (for messages and the stub).
+pub const SETTING_NAMES: [&str; 12] = [
+    "alpha",
+    "beta",
+    "kp",
+    "kv",
+    "margin",
+    "d_inner",
+    "d_outer",
+    "tol",
+    "max_iter",
+    "polish",
+    "on_failure",
+    "relax_weight",
+];
+
+fn float_setting(v: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
+    // Range checks (finite, sign, d_inner < d_outer) are the core's `validate`.
+    v.extract::<f64>().map_err(|_| {
+        let repr = v.repr().map(|r| r.to_string()).unwrap_or_default();
+        value_error(name, format!("expected a number, got {repr}"))
+    })
+}
+
+/// `"aloa"` / `"man"`.
+pub fn parse_scheme(v: &Bound<'_, PyAny>) -> PyResult<Scheme> {
+    let s: String = v
+        .extract()
+        .map_err(|_| value_error("scheme", "expected \"aloa\" or \"man\""))?;
+    s.parse::<Scheme>().map_err(from_core)
+}
+
+/// `"pc"` / `"clarabel"`.
+pub fn parse_solver(v: &Bound<'_, PyAny>) -> PyResult<QpSolverKind> {
+    let s: String = v
+        .extract()
+        .map_err(|_| value_error("solver", "expected \"pc\" or \"clarabel\""))?;
+    match s.to_ascii_lowercase().as_str() {
+        "pc" => Ok(QpSolverKind::Pc),
+        "clarabel" => Ok(QpSolverKind::Clarabel),
+        _ => Err(value_error(
+            "solver",
+            format!("unknown solver {s:?}; expected \"pc\" or \"clarabel\""),
+        )),
+    }
+}
+
+/// `base` with `scheme`, `solver` and the keyword settings applied, validated.
+///
+/// Unknown keywords raise `TypeError` (as for any Python function); bad values `ValueError`.
+pub fn settings_from(
+    mut s: ControllerSettings,
+    scheme: Option<&Bound<'_, PyAny>>,
+    solver: Option<&Bound<'_, PyAny>>,
+    kwargs: Option<&Bound<'_, PyDict>>,
+) -> PyResult<ControllerSettings> {
+    if let Some(v) = scheme {
+        s.scheme = parse_scheme(v)?;
+    }
+    if let Some(v) = solver {
+        s.solver = parse_solver(v)?;
+    }
+    if let Some(kw) = kwargs {
+        for (key, v) in kw.iter() {
+            let key: String = key.extract()?;
+            let c = &mut s.coefficients;
+            match key.as_str() {
+                "alpha" => c.alpha = float_setting(&v, &key)?,
+                "beta" => c.beta = float_setting(&v, &key)?,
+                "kp" => c.kp = float_setting(&v, &key)?,
+                "kv" => c.kv = float_setting(&v, &key)?,
+                "margin" => c.margin = float_setting(&v, &key)?,
+                "d_inner" => c.d_inner = float_setting(&v, &key)?,
+                "d_outer" => c.d_outer = float_setting(&v, &key)?,
+                "tol" => s.pc.tol = float_setting(&v, &key)?,
+                "relax_weight" => s.relax_weight = float_setting(&v, &key)?,
+                "max_iter" => {
+                    s.pc.max_iter = v
+                        .extract::<u32>()
+                        .ok()
+                        .filter(|&n| n >= 1)
+                        .ok_or_else(|| value_error("max_iter", "expected an integer >= 1"))?
+                }
+                "polish" => {
+                    s.pc.polish = v
+                        .extract::<bool>()
+                        .map_err(|_| value_error("polish", "expected True or False"))?
+                }
+                "on_failure" => {
+                    let name: String = v.extract().map_err(|_| {
+                        value_error("on_failure", "expected \"relax\" or \"brake\"")
+                    })?;
+                    s.on_failure = match name.as_str() {
+                        "relax" => Fallback::RelaxTracking,
+                        "brake" => Fallback::Brake,
+                        _ => {
+                            return Err(value_error(
+                                "on_failure",
+                                format!(
+                                    "unknown fallback {name:?}; expected \"relax\" or \"brake\""
+                                ),
+                            ))
+                        }
+                    }
+                }
+                _ => {
+                    return Err(PyTypeError::new_err(format!(
+                        "unexpected keyword argument {key:?}; the settings are: {}",
+                        SETTING_NAMES.join(", ")
+                    )))
+                }
+            }
+        }
+    }
+    s.validate().map_err(from_core)?;
+    Ok(s)
+}
+
+/// The settings as a dict with the keyword names (plus `scheme` and `solver`).
+pub fn settings_dict<'py>(py: Python<'py>, s: &ControllerSettings) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let c = &s.coefficients;
+    d.set_item("scheme", s.scheme.as_str())?;
+    d.set_item("solver", s.solver.as_str())?;
+    for (k, v) in [
+        ("alpha", c.alpha),
+        ("beta", c.beta),
+        ("kp", c.kp),
+        ("kv", c.kv),
+        ("margin", c.margin),
+        ("d_inner", c.d_inner),
+        ("d_outer", c.d_outer),
+        ("tol", s.pc.tol),
+        ("relax_weight", s.relax_weight),
+    ] {
+        d.set_item(k, v)?;
+    }
+    d.set_item("max_iter", s.pc.max_iter)?;
+    d.set_item("polish", s.pc.polish)?;
+    d.set_item(
+        "on_failure",
+        match s.on_failure {
+            Fallback::RelaxTracking => "relax",
+            Fallback::Brake => "brake",
+        },
+    )?;
+    Ok(d)
+}
+
+/// What one control step reports.
+#[pyclass(name = "StepOutput", module = "aloa._aloa", frozen)]
+pub struct PyStepOutput {
+    inner: StepOutput,
+    ddq: Vec<f64>,
+}
+
+#[pymethods]
+impl PyStepOutput {
+    /// The commanded joint accelerations, `(dof,)`.
+    #[getter]
+    fn ddq<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.ddq)
+    }
+    /// `"solved"`, `"relaxed"`, `"max_iterations"`, `"infeasible"`, `"numerical_error"`
+    /// or `"invalid_input"`.
+    #[getter]
+    fn status(&self) -> &'static str {
+        self.inner.status.as_str()
+    }
+    #[getter]
+    fn iterations(&self) -> u32 {
+        self.inner.iterations
+    }
+    #[getter]
+    fn residual(&self) -> f64 {
+        self.inner.residual
+    }
+    #[getter]
+    fn active_pairs(&self) -> usize {
+        self.inner.active_pairs
+    }
+    #[getter]
+    fn min_distance(&self) -> f64 {
+        self.inner.min_distance
+    }
+    #[getter]
+    fn tracking_error(&self) -> f64 {
+        self.inner.tracking_error
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "StepOutput(status={:?}, iterations={}, residual={:.3e}, active_pairs={}, min_distance={:.6}, tracking_error={:.3e})",
+            self.status(),
+            self.inner.iterations,
+            self.inner.residual,
+            self.inner.active_pairs,
+            self.inner.min_distance,
+            self.inner.tracking_error
+        )
+    }
+}
+
+/// The ALOA (or MAN) controller: one QP per control tick.
+#[pyclass(name = "Controller", module = "aloa._aloa")]
+pub struct PyController {
+    pub inner: Controller,
+}
+
+#[pymethods]
+impl PyController {
+    #[new]
+    #[pyo3(signature = (robot, scene, scheme=None, solver=None, **settings))]
+    fn new(
+        robot: &PyRobot,
+        scene: &PyScene,
+        scheme: Option<&Bound<'_, PyAny>>,
+        solver: Option<&Bound<'_, PyAny>>,
+        settings: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let s = settings_from(ControllerSettings::default(), scheme, solver, settings)?;
+        guard(|| {
+            Controller::new(&robot.inner, &scene.inner, s)
+                .map(|inner| Self { inner })
+                .map_err(from_core)
+        })
+    }
+
+    /// Joint accelerations for state `(q, dq)` and tip reference `(r, dr, ddr)`.
+    fn step(
+        &mut self,
+        q: &Bound<'_, PyAny>,
+        dq: &Bound<'_, PyAny>,
+        r: &Bound<'_, PyAny>,
+        dr: &Bound<'_, PyAny>,
+        ddr: &Bound<'_, PyAny>,
+    ) -> PyResult<PyStepOutput> {
+        let n = self.inner.robot().dof();
+        let q = vector(q, "q", Some(n), Finite::Required)?;
+        let dq = vector(dq, "dq", Some(n), Finite::Required)?;
+        let (r, dr, ddr) = (vector3(r, "r")?, vector3(dr, "dr")?, vector3(ddr, "ddr")?);
+        let ctrl = &mut self.inner;
+        guard(|| {
+            let out = ctrl.step(&q, &dq, &r, &dr, &ddr).map_err(from_core)?;
+            Ok(PyStepOutput {
+                inner: out,
+                ddq: ctrl.ddq().to_vec(),
+            })
+        })
+    }
+
+    /// The QP of the last step as a dict: `Q, p, J, d, A, b, lower, upper` (only the
+    /// active rows of `A`, `b`) and `n_ineq`. Under MAN, `A` is empty and the bounds infinite.
+    #[allow(non_snake_case)]
+    fn last_qp<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let qp = self.inner.last_qp();
+        let (k, n) = (qp.n_ineq, qp.Q.ncols());
+        let d = PyDict::new(py);
+        d.set_item("Q", array_matrix(py, &qp.Q))?;
+        d.set_item("p", array1(py, qp.p.as_slice()))?;
+        d.set_item("J", array_matrix(py, &qp.J))?;
+        d.set_item("d", array1(py, qp.d.as_slice()))?;
+        d.set_item("A", array2(py, k, n, |i, j| qp.A[(i, j)]))?;
+        d.set_item("b", array1(py, &qp.b.as_slice()[..k]))?;
+        d.set_item("lower", array1(py, qp.lower.as_slice()))?;
+        d.set_item("upper", array1(py, qp.upper.as_slice()))?;
+        d.set_item("n_ineq", k)?;
+        Ok(d)
+    }
+
+    /// The settings in force, as keyword names.
+    #[getter]
+    fn settings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        settings_dict(py, self.inner.settings())
+    }
+
+    /// The robot (a copy).
+    #[getter]
+    fn robot(&self) -> PyRobot {
+        PyRobot {
+            inner: self.inner.robot().clone(),
+        }
+    }
+
+    /// The scene (a copy, with the obstacles where they are now).
+    #[getter]
+    fn scene(&self) -> PyScene {
+        PyScene {
+            inner: self.inner.scene().clone(),
+        }
+    }
+
+    /// Moves obstacle `index` to `pose` (4×4) before the next step.
+    fn set_obstacle_pose(&mut self, index: usize, pose: &Bound<'_, PyAny>) -> PyResult<()> {
+        let pose = isometry(pose, "pose")?;
+        guard(|| {
+            self.inner
+                .scene_mut()
+                .set_pose(index, pose)
+                .map_err(from_scene)
+        })
+    }
+
+    /// Forgets the solver's warm start (e.g. after a jump in the state).
+    fn reset(&mut self) -> PyResult<()> {
+        catch(|| self.inner.reset()).map_err(internal)
+    }
+
+    fn __repr__(&self) -> String {
+        let s = self.inner.settings();
+        format!(
+            "Controller(robot={:?}, scheme={:?}, solver={:?}, obstacles={})",
+            self.inner.robot().name(),
+            s.scheme.as_str(),
+            s.solver.as_str(),
+            self.inner.scene().len()
+        )
+    }
+}

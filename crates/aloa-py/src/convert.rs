@@ -1,0 +1,204 @@
+//! numpy in and out. Inputs are anything `numpy.asarray(x, dtype=float64)` accepts (lists,
+//! integer arrays, non-contiguous views); shapes and finiteness are checked here, before
+//! the core sees a value, and every failure is a `ValueError` naming the argument.
+
+use crate::errors::value_error;
+use nalgebra::{DMatrix, DVector, Point3, Vector3};
+use numpy::ndarray::{Array2, ArrayViewD};
+use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLikeDyn};
+use pyo3::prelude::*;
+
+/// Which non-finite values an input may hold.
+#[derive(Copy, Clone, PartialEq, Eq)]
+pub enum Finite {
+    /// Every entry finite.
+    Required,
+    /// ±inf allowed (absent bounds), NaN not.
+    AllowInf,
+}
+
+/// A shape written the way numpy prints it: `(8,)`, `(3, 8)`.
+fn shape_str(shape: &[usize]) -> String {
+    match shape {
+        [n] => format!("({n},)"),
+        _ => {
+            let parts: Vec<String> = shape.iter().map(|n| n.to_string()).collect();
+            format!("({})", parts.join(", "))
+        }
+    }
+}
+
+/// `obj` as a float64 array of any shape.
+fn as_array<'py>(
+    obj: &Bound<'py, PyAny>,
+    name: &str,
+) -> PyResult<PyArrayLikeDyn<'py, f64, AllowTypeChange>> {
+    obj.extract::<PyArrayLikeDyn<'py, f64, AllowTypeChange>>()
+        .map_err(|e| {
+            let type_name = obj
+                .get_type()
+                .name()
+                .map(|n| n.to_string())
+                .unwrap_or_else(|_| "object".into());
+            value_error(
+                name,
+                format!("expected an array of float64 numbers, got {type_name} that numpy cannot convert ({e})"),
+            )
+        })
+}
+
+fn check_finite(view: &ArrayViewD<'_, f64>, name: &str, finite: Finite) -> PyResult<()> {
+    let bad = view.iter().position(|x| match finite {
+        Finite::Required => !x.is_finite(),
+        Finite::AllowInf => x.is_nan(),
+    });
+    match (bad, finite) {
+        (None, _) => Ok(()),
+        (Some(i), Finite::Required) => Err(value_error(
+            name,
+            format!("values must be finite (NaN or inf at flat index {i})"),
+        )),
+        (Some(i), Finite::AllowInf) => Err(value_error(
+            name,
+            format!("values must not be NaN (at flat index {i})"),
+        )),
+    }
+}
+
+/// A 1-D array of `len` entries (any length if `None`).
+pub fn vector(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    len: Option<usize>,
+    finite: Finite,
+) -> PyResult<Vec<f64>> {
+    let arr = as_array(obj, name)?;
+    let view = arr.as_array();
+    let ok = view.ndim() == 1 && len.is_none_or(|n| view.len() == n);
+    if !ok {
+        let want = len.map_or("(n,)".to_string(), |n| shape_str(&[n]));
+        return Err(value_error(
+            name,
+            format!("expected shape {want}, got {}", shape_str(view.shape())),
+        ));
+    }
+    check_finite(&view, name, finite)?;
+    Ok(view.iter().copied().collect())
+}
+
+/// A 1-D array of length `len`, as a `DVector`.
+pub fn dvector(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    len: usize,
+    finite: Finite,
+) -> PyResult<DVector<f64>> {
+    Ok(DVector::from_vec(vector(obj, name, Some(len), finite)?))
+}
+
+/// A finite 3-vector.
+pub fn vector3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector3<f64>> {
+    let v = vector(obj, name, Some(3), Finite::Required)?;
+    Ok(Vector3::new(v[0], v[1], v[2]))
+}
+
+/// A finite point in space.
+pub fn point3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Point3<f64>> {
+    vector3(obj, name).map(Point3::from)
+}
+
+/// A 2-D array; `rows`/`cols` fixed where given.
+pub fn matrix(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    rows: Option<usize>,
+    cols: Option<usize>,
+) -> PyResult<DMatrix<f64>> {
+    let arr = as_array(obj, name)?;
+    let view = arr.as_array();
+    let shape = view.shape();
+    let ok = view.ndim() == 2
+        && rows.is_none_or(|r| shape[0] == r)
+        && cols.is_none_or(|c| shape[1] == c);
+    if !ok {
+        let dim = |d: Option<usize>, s: &str| d.map_or(s.to_string(), |v| v.to_string());
+        return Err(value_error(
+            name,
+            format!(
+                "expected shape ({}, {}), got {}",
+                dim(rows, "rows"),
+                dim(cols, "cols"),
+                shape_str(shape)
+            ),
+        ));
+    }
+    check_finite(&view, name, Finite::Required)?;
+    let (r, c) = (shape[0], shape[1]);
+    Ok(DMatrix::from_fn(r, c, |i, j| view[[i, j]]))
+}
+
+/// A `(k, 3)` array of finite points.
+pub fn points(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<Point3<f64>>> {
+    let m = matrix(obj, name, None, Some(3))?;
+    Ok(m.row_iter()
+        .map(|r| Point3::new(r[0], r[1], r[2]))
+        .collect())
+}
+
+/// A finite float (Python or numpy scalar, or anything `float()` takes).
+pub fn scalar(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
+    let v: f64 = obj.extract().map_err(|_| {
+        let repr = obj.repr().map(|r| r.to_string()).unwrap_or_default();
+        value_error(name, format!("expected a finite number, got {repr}"))
+    })?;
+    if !v.is_finite() {
+        return Err(value_error(
+            name,
+            format!("expected a finite number, got {v}"),
+        ));
+    }
+    Ok(v)
+}
+
+/// A new float64 array of shape `(n,)`.
+pub fn array1<'py>(py: Python<'py>, values: &[f64]) -> Bound<'py, PyArray1<f64>> {
+    PyArray1::from_slice(py, values)
+}
+
+/// A new float64 array of shape `(rows, cols)` with entries `f(i, j)`.
+pub fn array2<'py>(
+    py: Python<'py>,
+    rows: usize,
+    cols: usize,
+    f: impl Fn(usize, usize) -> f64,
+) -> Bound<'py, PyArray2<f64>> {
+    Array2::from_shape_fn((rows, cols), |(i, j)| f(i, j)).into_pyarray(py)
+}
+
+/// A new `(rows, cols)` array from a row-major buffer of `rows * cols` entries.
+pub fn array2_row_major<'py>(
+    py: Python<'py>,
+    cols: usize,
+    data: &[f64],
+) -> Bound<'py, PyArray2<f64>> {
+    let rows = data.len().checked_div(cols).unwrap_or(0);
+    array2(py, rows, cols, |i, j| data[i * cols + j])
+}
+
+/// A `(k, 3)` array from 3-vectors.
+pub fn array_points<'py>(py: Python<'py>, pts: &[[f64; 3]]) -> Bound<'py, PyArray2<f64>> {
+    array2(py, pts.len(), 3, |i, j| pts[i][j])
+}
+
+/// A `(rows, cols)` array from a nalgebra matrix.
+pub fn array_matrix<'py, R, C, S>(
+    py: Python<'py>,
+    m: &nalgebra::Matrix<f64, R, C, S>,
+) -> Bound<'py, PyArray2<f64>>
+where
+    R: nalgebra::Dim,
+    C: nalgebra::Dim,
+    S: nalgebra::RawStorage<f64, R, C>,
+{
+    array2(py, m.nrows(), m.ncols(), |i, j| m[(i, j)])
+}

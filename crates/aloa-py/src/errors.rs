@@ -1,0 +1,86 @@
+//! Every error that leaves the extension is made here: the Python exception classes, the
+//! mapping of each core error enum onto them, and the last guard against Rust panics.
+//!
+//! - `AloaError` (base) and `UrdfError(AloaError)`: model loading and anything the core
+//!   reports that is not the caller's input;
+//! - `ValueError`: wrong shapes, values that are not numbers, NaN/inf, invalid settings
+//!   and unknown names, always naming the argument;
+//! - `IndexError`: an obstacle index out of range.
+
+use aloa_core::qp::QpError;
+use aloa_core::{AloaError as CoreError, SceneError, UrdfError as CoreUrdfError};
+use pyo3::exceptions::{PyException, PyIndexError, PyValueError};
+use pyo3::prelude::*;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+pyo3::create_exception!(
+    aloa,
+    AloaError,
+    PyException,
+    "Base class of the errors aloa raises itself (bad input arrays raise ValueError)."
+);
+pyo3::create_exception!(
+    aloa,
+    UrdfError,
+    AloaError,
+    "A robot model could not be loaded: missing file, malformed URDF, bad chain."
+);
+
+/// `ValueError` for argument `name`.
+pub fn value_error(name: &str, what: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(format!("{name}: {what}"))
+}
+
+/// The Python exception for a core set-up error.
+pub fn from_core(e: CoreError) -> PyErr {
+    let msg = e.to_string();
+    #[allow(unreachable_patterns)] // the core may grow variants: they default to AloaError
+    match e {
+        CoreError::Urdf(_) => UrdfError::new_err(msg),
+        CoreError::SizeMismatch { .. }
+        | CoreError::NotFinite { .. }
+        | CoreError::InvalidSetting { .. } => PyValueError::new_err(msg),
+        CoreError::IndexOutOfRange { .. } => PyIndexError::new_err(msg),
+        _ => AloaError::new_err(msg),
+    }
+}
+
+/// The Python exception for a URDF error.
+pub fn from_urdf(e: CoreUrdfError) -> PyErr {
+    UrdfError::new_err(e.to_string())
+}
+
+/// The Python exception for a bad obstacle or scene (every case is bad input).
+pub fn from_scene(e: SceneError) -> PyErr {
+    match e {
+        SceneError::IndexOutOfRange { .. } => PyIndexError::new_err(e.to_string()),
+        _ => PyValueError::new_err(e.to_string()),
+    }
+}
+
+/// The Python exception for a malformed QP (every case is bad input).
+pub fn from_qp(e: QpError) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// Runs `f`, turning a Rust panic into a message instead of unwinding further. Usable
+/// without the GIL (e.g. inside `Python::detach`).
+pub fn catch<T>(f: impl FnOnce() -> T) -> Result<T, String> {
+    catch_unwind(AssertUnwindSafe(f)).map_err(|payload| {
+        payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown panic".to_string())
+    })
+}
+
+/// The exception for a caught panic: a bug in aloa, never the caller's fault.
+pub fn internal(msg: String) -> PyErr {
+    AloaError::new_err(format!("internal error in aloa (please report it): {msg}"))
+}
+
+/// Runs `f` under [`catch`], mapping a panic to `AloaError`.
+pub fn guard<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
+    catch(f).unwrap_or_else(|msg| Err(internal(msg)))
+}

@@ -1,0 +1,347 @@
+//! `aloa.Obstacle`, `aloa.Scene` and `aloa.Pair`: wrap the core's obstacles, scenes and
+//! link–obstacle pairs (SPEC §4).
+
+use crate::convert::{array1, array2, matrix, point3, points, scalar, vector3};
+use crate::errors::{from_scene, guard, value_error};
+use crate::robot::PyRobot;
+use aloa_core::distance::{DistanceData, LinkCapsule, Obstacle, ObstacleShape, Pair, Scene};
+use aloa_core::kinematics::forward_kinematics;
+use aloa_core::{KinematicsData, LinkGeometry};
+use nalgebra::{Isometry3, Matrix3, Matrix4, Rotation3, Translation3, UnitQuaternion};
+use numpy::{PyArray1, PyArray2};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+/// How far from orthonormal a rotation matrix may be.
+const ROTATION_TOL: f64 = 1e-6;
+
+/// A 3×3 rotation matrix argument, checked to be orthonormal with determinant +1.
+fn rotation(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<UnitQuaternion<f64>> {
+    let m = matrix(obj, name, Some(3), Some(3))?;
+    let r = Matrix3::from_fn(|i, j| m[(i, j)]);
+    let off = (r.transpose() * r - Matrix3::identity()).abs().max();
+    if off > ROTATION_TOL || r.determinant() < 0.0 {
+        return Err(value_error(
+            name,
+            "expected a rotation matrix (orthonormal, determinant +1)",
+        ));
+    }
+    Ok(UnitQuaternion::from_rotation_matrix(
+        &Rotation3::from_matrix_unchecked(r),
+    ))
+}
+
+/// A 4×4 homogeneous transform argument (rotation block checked, last row `0 0 0 1`).
+pub fn isometry(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Isometry3<f64>> {
+    let m = matrix(obj, name, Some(4), Some(4))?;
+    let last_row_ok = (0..3).all(|j| m[(3, j)] == 0.0) && m[(3, 3)] == 1.0;
+    let r = Matrix3::from_fn(|i, j| m[(i, j)]);
+    let off = (r.transpose() * r - Matrix3::identity()).abs().max();
+    if !last_row_ok || off > ROTATION_TOL || r.determinant() < 0.0 {
+        return Err(value_error(
+            name,
+            "expected a 4x4 homogeneous transform (rotation block orthonormal, last row 0 0 0 1)",
+        ));
+    }
+    let rot = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
+    Ok(Isometry3::from_parts(
+        Translation3::new(m[(0, 3)], m[(1, 3)], m[(2, 3)]),
+        rot,
+    ))
+}
+
+fn pose_matrix<'py>(py: Python<'py>, pose: &Isometry3<f64>) -> Bound<'py, PyArray2<f64>> {
+    let m: Matrix4<f64> = pose.to_homogeneous();
+    array2(py, 4, 4, |i, j| m[(i, j)])
+}
+
+/// One obstacle: a shape in its own frame and the frame's pose in the world.
+#[pyclass(name = "Obstacle", module = "aloa._aloa", frozen)]
+#[derive(Clone)]
+pub struct PyObstacle {
+    pub inner: Obstacle,
+}
+
+fn wrap(o: Result<Obstacle, aloa_core::SceneError>) -> PyResult<PyObstacle> {
+    o.map(|inner| PyObstacle { inner }).map_err(from_scene)
+}
+
+#[pymethods]
+impl PyObstacle {
+    /// A point obstacle.
+    #[staticmethod]
+    fn point(p: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let p = point3(p, "p")?;
+        guard(|| wrap(Obstacle::point(p)))
+    }
+    /// A segment `a`–`b` of zero thickness.
+    #[staticmethod]
+    fn segment(a: &Bound<'_, PyAny>, b: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let (a, b) = (point3(a, "a")?, point3(b, "b")?);
+        guard(|| wrap(Obstacle::segment(a, b)))
+    }
+    /// A closed frame through `vertices` (`(k, 3)`, in order): its edges are the obstacle.
+    #[staticmethod]
+    fn window(vertices: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let v = points(vertices, "vertices")?;
+        guard(|| wrap(Obstacle::window(v)))
+    }
+    /// A ball.
+    #[staticmethod]
+    fn sphere(center: &Bound<'_, PyAny>, radius: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let (c, r) = (point3(center, "center")?, scalar(radius, "radius")?);
+        guard(|| wrap(Obstacle::sphere(c, r)))
+    }
+    /// A box of `half_extents` centred at `center`, optionally turned by a 3×3 `rotation`.
+    #[staticmethod]
+    #[pyo3(name = "box", signature = (center, half_extents, rotation=None))]
+    fn cuboid(
+        center: &Bound<'_, PyAny>,
+        half_extents: &Bound<'_, PyAny>,
+        rotation: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let c = point3(center, "center")?;
+        let h = vector3(half_extents, "half_extents")?;
+        let rot = match rotation {
+            Some(r) => self::rotation(r, "rotation")?,
+            None => UnitQuaternion::identity(),
+        };
+        let pose = Isometry3::from_parts(Translation3::from(c.coords), rot);
+        guard(|| wrap(Obstacle::cuboid(pose, h)))
+    }
+    /// All points within `radius` of the segment `a`–`b`.
+    #[staticmethod]
+    fn capsule(
+        a: &Bound<'_, PyAny>,
+        b: &Bound<'_, PyAny>,
+        radius: &Bound<'_, PyAny>,
+    ) -> PyResult<Self> {
+        let (a, b, r) = (point3(a, "a")?, point3(b, "b")?, scalar(radius, "radius")?);
+        guard(|| wrap(Obstacle::capsule(a, b, r)))
+    }
+    /// The convex hull of `points` (`(k, 3)`).
+    #[staticmethod]
+    fn convex_hull(points: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let p = self::points(points, "points")?;
+        guard(|| wrap(Obstacle::convex_hull(p)))
+    }
+
+    /// `"point"`, `"segment"`, `"window"`, `"sphere"`, `"box"`, `"capsule"` or `"convex_hull"`.
+    #[getter]
+    fn kind(&self) -> &'static str {
+        match self.inner.shape() {
+            ObstacleShape::Point(_) => "point",
+            ObstacleShape::Segment { .. } => "segment",
+            ObstacleShape::Window { .. } => "window",
+            ObstacleShape::Sphere { .. } => "sphere",
+            ObstacleShape::Box { .. } => "box",
+            ObstacleShape::Capsule { .. } => "capsule",
+            ObstacleShape::ConvexHull { .. } => "convex_hull",
+        }
+    }
+
+    /// Pose of the obstacle's frame in the world, a 4×4 homogeneous transform.
+    #[getter]
+    fn pose<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        pose_matrix(py, self.inner.pose())
+    }
+
+    /// The shape's parameters in the obstacle's own frame, e.g.
+    /// `{"kind": "sphere", "radius": 0.1}`; points as arrays.
+    fn shape<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("kind", self.kind())?;
+        let pts = |v: &[nalgebra::Point3<f64>]| array2(py, v.len(), 3, |i, j| v[i][j]);
+        match self.inner.shape() {
+            ObstacleShape::Point(p) => d.set_item("point", array1(py, p.coords.as_slice()))?,
+            ObstacleShape::Segment { a, b } => {
+                d.set_item("a", array1(py, a.coords.as_slice()))?;
+                d.set_item("b", array1(py, b.coords.as_slice()))?;
+            }
+            ObstacleShape::Window { vertices } => d.set_item("vertices", pts(vertices))?,
+            ObstacleShape::Sphere { radius } => d.set_item("radius", *radius)?,
+            ObstacleShape::Box { half_extents } => {
+                d.set_item("half_extents", array1(py, half_extents.as_slice()))?
+            }
+            ObstacleShape::Capsule { a, b, radius } => {
+                d.set_item("a", array1(py, a.coords.as_slice()))?;
+                d.set_item("b", array1(py, b.coords.as_slice()))?;
+                d.set_item("radius", *radius)?;
+            }
+            ObstacleShape::ConvexHull { points } => d.set_item("points", pts(points))?,
+        }
+        Ok(d)
+    }
+
+    fn __repr__(&self) -> String {
+        let t = self.inner.pose().translation.vector;
+        format!(
+            "Obstacle(kind={:?}, origin=[{:.4}, {:.4}, {:.4}])",
+            self.kind(),
+            t.x,
+            t.y,
+            t.z
+        )
+    }
+}
+
+/// One link–obstacle pair: signed distance, critical point `C` on the link, closest
+/// obstacle point `O`, unit normal from `O` to `C`.
+#[pyclass(name = "Pair", module = "aloa._aloa", frozen)]
+pub struct PyPair {
+    inner: Pair,
+}
+
+#[pymethods]
+impl PyPair {
+    /// Link index (into the robot's links, base first).
+    #[getter]
+    fn link(&self) -> usize {
+        self.inner.link
+    }
+    /// Obstacle index (into the scene).
+    #[getter]
+    fn obstacle(&self) -> usize {
+        self.inner.obstacle
+    }
+    /// Signed distance (m), negative when penetrating.
+    #[getter]
+    fn distance(&self) -> f64 {
+        self.inner.distance
+    }
+    /// Critical point `C` on the link.
+    #[getter]
+    fn link_point<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, self.inner.link_point.coords.as_slice())
+    }
+    /// Closest point `O` on the obstacle.
+    #[getter]
+    fn obstacle_point<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, self.inner.obstacle_point.coords.as_slice())
+    }
+    /// Unit normal from `O` towards `C`.
+    #[getter]
+    fn normal<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, self.inner.normal.as_slice())
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "Pair(link={}, obstacle={}, distance={:.6})",
+            self.inner.link, self.inner.obstacle, self.inner.distance
+        )
+    }
+}
+
+/// The obstacles around the robot.
+#[pyclass(name = "Scene", module = "aloa._aloa")]
+#[derive(Clone)]
+pub struct PyScene {
+    pub inner: Scene,
+}
+
+impl PyScene {
+    /// Every pair (distance below `cutoff`) and the overall minimum, for `robot` at `q`.
+    fn compute(
+        &self,
+        robot: &PyRobot,
+        q: &Bound<'_, PyAny>,
+        cutoff: f64,
+    ) -> PyResult<DistanceData> {
+        let robot_ref = &robot.inner;
+        let q = robot.joint_vector(q, "q")?;
+        guard(|| {
+            let mut kin = KinematicsData::new(robot_ref);
+            let dq = nalgebra::DVector::zeros(robot_ref.dof());
+            forward_kinematics(robot_ref, &mut kin, q.as_view(), dq.as_view());
+            let geometry = LinkGeometry::segments(robot_ref);
+            let capsules: Vec<LinkCapsule> = geometry
+                .shapes()
+                .iter()
+                .map(|s| {
+                    LinkCapsule::new(
+                        kin.point_world(s.body, &s.a),
+                        kin.point_world(s.body, &s.b),
+                        s.radius,
+                    )
+                })
+                .collect();
+            let mut data = DistanceData::new(capsules.len(), &self.inner);
+            data.compute(&self.inner, &capsules, cutoff)
+                .map_err(from_scene)?;
+            Ok(data)
+        })
+    }
+}
+
+#[pymethods]
+impl PyScene {
+    /// A scene of the given obstacles.
+    #[new]
+    #[pyo3(signature = (obstacles=Vec::new()))]
+    fn new(obstacles: Vec<PyRef<'_, PyObstacle>>) -> Self {
+        Self {
+            inner: Scene::new(obstacles.iter().map(|o| o.inner.clone()).collect()),
+        }
+    }
+
+    /// The paper's scenes (SPEC §4): `"window"` or `"point"`.
+    #[staticmethod]
+    fn paper(name: &str) -> PyResult<Self> {
+        let inner = match name {
+            "window" => guard(|| Ok(Scene::paper_window()))?,
+            "point" => guard(|| Ok(Scene::paper_point()))?,
+            _ => {
+                return Err(value_error(
+                    "name",
+                    format!("unknown paper scene {name:?}; expected \"window\" or \"point\""),
+                ))
+            }
+        };
+        Ok(Self { inner })
+    }
+
+    fn __len__(&self) -> usize {
+        self.inner.len()
+    }
+
+    /// The obstacles (copies), in index order.
+    #[getter]
+    fn obstacles(&self) -> Vec<PyObstacle> {
+        self.inner
+            .obstacles()
+            .iter()
+            .map(|o| PyObstacle { inner: o.clone() })
+            .collect()
+    }
+
+    /// Moves obstacle `index` to `pose` (4×4 homogeneous transform of its frame).
+    fn set_pose(&mut self, index: usize, pose: &Bound<'_, PyAny>) -> PyResult<()> {
+        let pose = isometry(pose, "pose")?;
+        guard(|| self.inner.set_pose(index, pose).map_err(from_scene))
+    }
+
+    /// Every link–obstacle pair closer than `cutoff` (default: all of them), link-major.
+    #[pyo3(signature = (robot, q, cutoff=f64::INFINITY))]
+    fn distances(
+        &self,
+        robot: &PyRobot,
+        q: &Bound<'_, PyAny>,
+        cutoff: f64,
+    ) -> PyResult<Vec<PyPair>> {
+        if cutoff.is_nan() {
+            return Err(value_error("cutoff", "must not be NaN"));
+        }
+        let data = self.compute(robot, q, cutoff)?;
+        Ok(data.pairs().iter().map(|p| PyPair { inner: *p }).collect())
+    }
+
+    /// The smallest link–obstacle distance at `q` (inf without obstacles).
+    fn min_distance(&self, robot: &PyRobot, q: &Bound<'_, PyAny>) -> PyResult<f64> {
+        Ok(self.compute(robot, q, 0.0)?.min_distance())
+    }
+
+    fn __repr__(&self) -> String {
+        let kinds: Vec<String> = self.obstacles().iter().map(|o| o.__repr__()).collect();
+        format!("Scene([{}])", kinds.join(", "))
+    }
+}

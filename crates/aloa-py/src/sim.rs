@@ -1,0 +1,324 @@
+//! `aloa.simulate` and `aloa.Trajectory`: wrap [`aloa_core::simulate`] (run with the GIL
+//! released) and the [`Trajectory`] it records, with its [`Summary`].
+
+use crate::controller::settings_from;
+use crate::convert::{array1, array2_row_major, array_points, scalar, vector, Finite};
+use crate::errors::{catch, from_core, guard, internal};
+use crate::path::{CorePath, PyPath};
+use crate::robot::PyRobot;
+use crate::scene::PyScene;
+use aloa_core::sim::LimitViolations;
+use aloa_core::{
+    simulate as core_simulate, Controller, ControllerSettings, Robot, Scene, SimOptions, Summary,
+    Trajectory,
+};
+use numpy::PyArray1;
+use numpy::PyArray2;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+/// A recorded run: one row per control step, plus what produced it.
+#[pyclass(name = "Trajectory", module = "aloa._aloa", frozen)]
+pub struct PyTrajectory {
+    inner: Trajectory,
+    robot: Robot,
+    scene: Scene,
+    path: CorePath,
+    settings: ControllerSettings,
+}
+
+/// Everything one run needs besides the GIL.
+pub struct Run {
+    pub robot: Robot,
+    pub scene: Scene,
+    pub path: CorePath,
+    pub settings: ControllerSettings,
+    pub options: SimOptions,
+}
+
+/// `None` or a finite float.
+fn opt_scalar(v: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Option<f64>> {
+    match v {
+        Some(v) if !v.is_none() => scalar(v, name).map(Some),
+        _ => Ok(None),
+    }
+}
+
+/// Options from the Python arguments (sizes and finiteness checked here).
+#[allow(clippy::too_many_arguments)]
+pub fn options(
+    robot: &Robot,
+    duration: Option<&Bound<'_, PyAny>>,
+    dt: Option<&Bound<'_, PyAny>>,
+    q0: Option<&Bound<'_, PyAny>>,
+    dq0: Option<&Bound<'_, PyAny>>,
+    default_dt: f64,
+) -> PyResult<SimOptions> {
+    let n = robot.dof();
+    let joint = |v: Option<&Bound<'_, PyAny>>, name: &str| -> PyResult<Option<Vec<f64>>> {
+        match v {
+            Some(v) if !v.is_none() => vector(v, name, Some(n), Finite::Required).map(Some),
+            _ => Ok(None),
+        }
+    };
+    Ok(SimOptions {
+        duration: opt_scalar(duration, "duration")?,
+        dt: opt_scalar(dt, "dt")?.unwrap_or(default_dt),
+        q0: joint(q0, "q0")?,
+        dq0: joint(dq0, "dq0")?,
+    })
+}
+
+impl Run {
+    /// Simulates with the GIL released; `progress(done, total)` is called (with the GIL)
+    /// every 1000 steps. An exception it raises is re-raised after the run.
+    pub fn execute(self, py: Python<'_>, progress: Option<Py<PyAny>>) -> PyResult<PyTrajectory> {
+        let Run {
+            robot,
+            scene,
+            path,
+            settings,
+            options,
+        } = self;
+        let mut ctrl =
+            guard(|| Controller::new(&robot, &scene, settings.clone()).map_err(from_core))?;
+        let mut callback_error: Option<PyErr> = None;
+        let outcome = py.detach(|| {
+            catch(|| {
+                let mut report = |done: usize, total: usize| {
+                    Python::attach(|py| {
+                        if callback_error.is_some() {
+                            return;
+                        }
+                        if let Some(cb) = &progress {
+                            if let Err(e) = cb.call1(py, (done, total)) {
+                                callback_error = Some(e);
+                            }
+                        }
+                        if let Err(e) = py.check_signals() {
+                            callback_error = Some(e);
+                        }
+                    })
+                };
+                let cb: Option<&mut dyn FnMut(usize, usize)> = Some(&mut report);
+                core_simulate(&mut ctrl, path.as_dyn(), &options, cb)
+            })
+        });
+        let traj = outcome.map_err(internal)?.map_err(from_core)?;
+        if let Some(e) = callback_error {
+            return Err(e);
+        }
+        Ok(PyTrajectory {
+            inner: traj,
+            robot,
+            scene,
+            path,
+            settings,
+        })
+    }
+}
+
+/// Runs the controller along a path and records every step (GIL released).
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (robot, scene, path=None, scheme=None, duration=None, dt=None, q0=None, dq0=None, solver=None, progress=None, **settings))]
+pub fn simulate(
+    py: Python<'_>,
+    robot: &PyRobot,
+    scene: &PyScene,
+    path: Option<&Bound<'_, PyAny>>,
+    scheme: Option<&Bound<'_, PyAny>>,
+    duration: Option<&Bound<'_, PyAny>>,
+    dt: Option<&Bound<'_, PyAny>>,
+    q0: Option<&Bound<'_, PyAny>>,
+    dq0: Option<&Bound<'_, PyAny>>,
+    solver: Option<&Bound<'_, PyAny>>,
+    progress: Option<Py<PyAny>>,
+    settings: Option<&Bound<'_, PyDict>>,
+) -> PyResult<PyTrajectory> {
+    let path = match path {
+        Some(p) if !p.is_none() => PyPath::from_arg(p)?.inner,
+        _ => PyPath::paper("circle")?.inner,
+    };
+    let settings = settings_from(ControllerSettings::default(), scheme, solver, settings)?;
+    let options = options(&robot.inner, duration, dt, q0, dq0, 1e-3)?;
+    let progress = progress.filter(|p| !p.is_none(py));
+    Run {
+        robot: robot.inner.clone(),
+        scene: scene.inner.clone(),
+        path,
+        settings,
+        options,
+    }
+    .execute(py, progress)
+}
+
+fn violations<'py>(py: Python<'py>, v: &LimitViolations) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("count", v.count)?;
+    d.set_item("worst_excess", v.worst_excess)?;
+    Ok(d)
+}
+
+fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("steps", s.steps)?;
+    d.set_item("max_error", s.max_error)?;
+    d.set_item("min_distance", s.min_distance)?;
+    d.set_item("min_distance_time", s.min_distance_time)?;
+    d.set_item("final_distance", s.final_distance)?;
+    d.set_item(
+        "collision_intervals",
+        PyList::new(py, s.collision_intervals.iter())?,
+    )?;
+    d.set_item("limits_respected", s.limits_respected())?;
+    d.set_item("q_violations", violations(py, &s.q_violations)?)?;
+    d.set_item("dq_violations", violations(py, &s.dq_violations)?)?;
+    d.set_item("ddq_violations", violations(py, &s.ddq_violations)?)?;
+    d.set_item("max_dq_jump", s.max_dq_jump)?;
+    d.set_item("iterations_median", s.iterations_median)?;
+    d.set_item("iterations_p99", s.iterations_p99)?;
+    d.set_item("iterations_max", s.iterations_max)?;
+    d.set_item("max_iterations", s.iterations_max)?;
+    let counts = PyDict::new(py);
+    for (status, count) in s.status_counts.iter() {
+        counts.set_item(status.as_str(), *count)?;
+    }
+    d.set_item("status_counts", counts)?;
+    d.set_item("failed_steps", s.failed_steps())?;
+    d.set_item("wall_time_s", s.wall_time)?;
+    Ok(d)
+}
+
+#[pymethods]
+impl PyTrajectory {
+    fn __len__(&self) -> usize {
+        self.inner.len()
+    }
+    /// Number of joints.
+    #[getter]
+    fn dof(&self) -> usize {
+        self.inner.dof
+    }
+    /// Control period (s).
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.inner.dt
+    }
+    /// Wall-clock time of the run (s).
+    #[getter]
+    fn wall_time(&self) -> f64 {
+        self.inner.wall_time
+    }
+    /// Times (s), `(N,)`.
+    #[getter]
+    fn t<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.inner.t)
+    }
+    /// Joint positions, `(N, dof)`.
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        array2_row_major(py, self.inner.dof, &self.inner.q)
+    }
+    /// Joint velocities, `(N, dof)`.
+    #[getter]
+    fn dq<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        array2_row_major(py, self.inner.dof, &self.inner.dq)
+    }
+    /// Commanded joint accelerations, `(N, dof)`.
+    #[getter]
+    fn ddq<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        array2_row_major(py, self.inner.dof, &self.inner.ddq)
+    }
+    /// Tip positions, `(N, 3)`.
+    #[getter]
+    fn tip<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        array_points(py, &self.inner.tip)
+    }
+    /// Desired tip positions, `(N, 3)`.
+    #[getter]
+    fn reference<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        array_points(py, &self.inner.reference)
+    }
+    /// Tip error `|fk(q) - r_d|` (m), `(N,)`.
+    #[getter]
+    fn error<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.inner.error)
+    }
+    /// Minimum link–obstacle distance (m), `(N,)`.
+    #[getter]
+    fn min_distance<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.inner.min_distance)
+    }
+    /// Solver iterations per step, `(N,)` (uint32).
+    #[getter]
+    fn iterations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u32>> {
+        PyArray1::from_slice(py, &self.inner.iterations)
+    }
+    /// Solver residual per step, `(N,)`.
+    #[getter]
+    fn residual<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.inner.residual)
+    }
+    /// Obstacle rows in each step's QP, `(N,)` (uint32).
+    #[getter]
+    fn active_pairs<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u32>> {
+        PyArray1::from_slice(py, &self.inner.active_pairs)
+    }
+    /// Step status names (`"solved"`, `"relaxed"`, ...), one per step.
+    #[getter]
+    fn status(&self) -> Vec<&'static str> {
+        self.inner.status.iter().map(|s| s.as_str()).collect()
+    }
+    /// The robot that was simulated (a copy).
+    #[getter]
+    fn robot(&self) -> PyRobot {
+        PyRobot {
+            inner: self.robot.clone(),
+        }
+    }
+    /// The obstacles (a copy).
+    #[getter]
+    fn scene(&self) -> PyScene {
+        PyScene {
+            inner: self.scene.clone(),
+        }
+    }
+    /// The desired path.
+    #[getter]
+    fn path(&self) -> PyPath {
+        PyPath {
+            inner: self.path.clone(),
+        }
+    }
+    /// The controller settings of the run, as keyword names.
+    #[getter]
+    fn settings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        crate::controller::settings_dict(py, &self.settings)
+    }
+
+    /// What the run did, in numbers: max_error, min_distance (+ _time), final_distance,
+    /// collision_intervals (d < d_inner, default the run's), limits_respected and the
+    /// violations per quantity, max_dq_jump, iterations median/p99/max (max_iterations),
+    /// status_counts, failed_steps, wall_time_s, steps.
+    #[pyo3(signature = (d_inner=None))]
+    fn summary<'py>(
+        &self,
+        py: Python<'py>,
+        d_inner: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let d_inner = opt_scalar(d_inner, "d_inner")?.unwrap_or(self.settings.coefficients.d_inner);
+        let s = guard(|| Ok(self.inner.summary(self.robot.limits(), d_inner)))?;
+        summary_dict(py, &s)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Trajectory(steps={}, dt={}, scheme={:?}, wall_time={:.3}s)",
+            self.inner.len(),
+            self.inner.dt,
+            self.settings.scheme.as_str(),
+            self.inner.wall_time
+        )
+    }
+}
