@@ -3,7 +3,7 @@
 //! `Scenario.simulate` are read in one place, [`settings_from`].
 
 use crate::convert::{array1, array2, array_matrix, vector, vector3, Finite};
-use crate::errors::{catch, from_core, from_scene, guard, internal, value_error};
+use crate::errors::{catch, from_core, from_qp, from_scene, guard, internal, value_error};
 use crate::robot::PyRobot;
 use crate::scene::{isometry, PyScene};
 use aloa_core::qp::QpSolverKind;
@@ -127,6 +127,8 @@ pub fn settings_from(
             }
         }
     }
+    // The solver's settings first: their error type is the QP layer's, also ValueError.
+    s.pc.validate().map_err(from_qp)?;
     s.validate().map_err(from_core)?;
     Ok(s)
 }
