@@ -1,0 +1,361 @@
+"""Type stub of the extension module ``aloa._aloa`` (see the package docstring)."""
+
+from collections.abc import Callable, Sequence
+from os import PathLike
+from typing import Any, Literal, TypedDict, final
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+SETTING_NAMES: list[str]
+
+_F = npt.NDArray[np.float64]
+_U = npt.NDArray[np.uint32]
+SchemeName = Literal["aloa", "man"]
+SolverName = Literal["pc", "clarabel"]
+StatusName = Literal[
+    "solved", "relaxed", "max_iterations", "infeasible", "numerical_error", "invalid_input"
+]
+QpStatusName = Literal["solved", "max_iterations", "infeasible", "numerical_error"]
+
+class AloaError(Exception):
+    """Base class of the errors aloa raises itself (bad input arrays raise ValueError)."""
+
+class UrdfError(AloaError):
+    """A robot model could not be loaded: missing file, malformed URDF, bad chain."""
+
+class Settings(TypedDict, total=False):
+    """Keyword settings of ``Controller``, ``simulate`` and ``Scenario.simulate``."""
+
+    alpha: float  # eq. 6 velocity gain (1.75)
+    beta: float  # eq. 6 position gain (1.75)
+    kp: float  # eq. 13 position-limit gain (25)
+    kv: float  # eq. 13 velocity-limit gain (25)
+    margin: float  # eq. 13 margin from the position limits, rad (0.1)
+    d_inner: float  # closer counts as a collision, m (0.05)
+    d_outer: float  # a pair's row is active below it, m (0.12)
+    tol: float  # eq.-19 solver tolerance on |e(y)| (1e-9)
+    max_iter: int  # eq.-19 iteration cap per step (20000 in a controller)
+    polish: bool  # verified active-set acceleration of eq. 19 (True)
+    on_failure: Literal["relax", "brake"]  # when a step's QP is not solved ("relax")
+    relax_weight: float  # weight of the tracking residual in the relaxed QP (1e6)
+
+@final
+class Robot:
+    """A serial arm: joints, limits and the paper's link model (immutable)."""
+
+    @staticmethod
+    def pa10() -> Robot: ...
+    @staticmethod
+    def panda() -> Robot: ...
+    @staticmethod
+    def from_urdf(
+        path: str | PathLike[str], base_link: str | None = None, tip_link: str | None = None
+    ) -> Robot: ...
+    @staticmethod
+    def from_urdf_string(
+        text: str, base_link: str | None = None, tip_link: str | None = None
+    ) -> Robot: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def joint_names(self) -> list[str]: ...
+    @property
+    def base_link(self) -> str: ...
+    @property
+    def tip_link(self) -> str: ...
+    @property
+    def q0(self) -> _F:
+        """Home configuration, (dof,): the paper's q0 for the PA10."""
+    @property
+    def q_min(self) -> _F: ...
+    @property
+    def q_max(self) -> _F: ...
+    @property
+    def dq_min(self) -> _F: ...
+    @property
+    def dq_max(self) -> _F: ...
+    @property
+    def ddq_min(self) -> _F: ...
+    @property
+    def ddq_max(self) -> _F: ...
+    @property
+    def n_links(self) -> int: ...
+    def forward_kinematics(self, q: npt.ArrayLike) -> _F:
+        """Distinct chain points at q, (k, 3), base first, tip last."""
+    def link_segments(self, q: npt.ArrayLike) -> _F:
+        """Link segments at q, (n_links, 2, 3)."""
+    def tip_position(self, q: npt.ArrayLike) -> _F:
+        """(3,)"""
+    def jacobian(self, q: npt.ArrayLike) -> _F:
+        """Tip position Jacobian, (3, dof)."""
+    def jacobian_dot(self, q: npt.ArrayLike, dq: npt.ArrayLike) -> _F:
+        """Time derivative of the tip Jacobian along dq, (3, dof)."""
+    def bias_acceleration(self, q: npt.ArrayLike, dq: npt.ArrayLike) -> _F:
+        """Jdot dq: the tip's acceleration at ddq = 0, (3,)."""
+
+@final
+class Obstacle:
+    """One obstacle: a shape in its own frame and the frame's pose in the world."""
+
+    @staticmethod
+    def point(p: npt.ArrayLike) -> Obstacle: ...
+    @staticmethod
+    def segment(a: npt.ArrayLike, b: npt.ArrayLike) -> Obstacle: ...
+    @staticmethod
+    def window(vertices: npt.ArrayLike) -> Obstacle: ...
+    @staticmethod
+    def sphere(center: npt.ArrayLike, radius: float) -> Obstacle: ...
+    @staticmethod
+    def box(
+        center: npt.ArrayLike, half_extents: npt.ArrayLike, rotation: npt.ArrayLike | None = None
+    ) -> Obstacle: ...
+    @staticmethod
+    def capsule(a: npt.ArrayLike, b: npt.ArrayLike, radius: float) -> Obstacle: ...
+    @staticmethod
+    def convex_hull(points: npt.ArrayLike) -> Obstacle: ...
+    @property
+    def kind(
+        self,
+    ) -> Literal["point", "segment", "window", "sphere", "box", "capsule", "convex_hull"]: ...
+    @property
+    def pose(self) -> _F:
+        """4x4 homogeneous transform of the obstacle's frame."""
+    def shape(self) -> dict[str, Any]:
+        """The shape's parameters in the obstacle's frame, with "kind"."""
+
+@final
+class Pair:
+    """One link-obstacle pair; link_point - obstacle_point = distance * normal."""
+
+    @property
+    def link(self) -> int: ...
+    @property
+    def obstacle(self) -> int: ...
+    @property
+    def distance(self) -> float: ...
+    @property
+    def link_point(self) -> _F: ...
+    @property
+    def obstacle_point(self) -> _F: ...
+    @property
+    def normal(self) -> _F: ...
+
+@final
+class Scene:
+    """The obstacles around the robot."""
+
+    def __init__(self, obstacles: Sequence[Obstacle] = ...) -> None: ...
+    @staticmethod
+    def paper(name: Literal["window", "point"]) -> Scene: ...
+    def __len__(self) -> int: ...
+    @property
+    def obstacles(self) -> list[Obstacle]: ...
+    def set_pose(self, index: int, pose: npt.ArrayLike) -> None: ...
+    def distances(self, robot: Robot, q: npt.ArrayLike, cutoff: float = ...) -> list[Pair]: ...
+    def min_distance(self, robot: Robot, q: npt.ArrayLike) -> float: ...
+
+@final
+class StepOutput:
+    @property
+    def ddq(self) -> _F: ...
+    @property
+    def status(self) -> StatusName: ...
+    @property
+    def iterations(self) -> int: ...
+    @property
+    def residual(self) -> float: ...
+    @property
+    def active_pairs(self) -> int: ...
+    @property
+    def min_distance(self) -> float: ...
+    @property
+    def tracking_error(self) -> float: ...
+
+@final
+class Controller:
+    """The ALOA (or MAN) controller: one QP per control tick."""
+
+    def __init__(
+        self,
+        robot: Robot,
+        scene: Scene,
+        scheme: SchemeName = "aloa",
+        solver: SolverName = "pc",
+        **settings: Any,
+    ) -> None: ...
+    def step(
+        self,
+        q: npt.ArrayLike,
+        dq: npt.ArrayLike,
+        r: npt.ArrayLike,
+        dr: npt.ArrayLike,
+        ddr: npt.ArrayLike,
+    ) -> StepOutput: ...
+    def last_qp(self) -> dict[str, Any]:
+        """Q, p, J, d, A, b, lower, upper (arrays) and n_ineq of the last step's QP."""
+    @property
+    def settings(self) -> dict[str, Any]: ...
+    @property
+    def robot(self) -> Robot: ...
+    @property
+    def scene(self) -> Scene: ...
+    def set_obstacle_pose(self, index: int, pose: npt.ArrayLike) -> None: ...
+    def reset(self) -> None: ...
+
+@final
+class QpResult:
+    @property
+    def x(self) -> _F: ...
+    @property
+    def mu(self) -> _F: ...
+    @property
+    def nu(self) -> _F: ...
+    @property
+    def status(self) -> QpStatusName: ...
+    @property
+    def iterations(self) -> int: ...
+    @property
+    def residual(self) -> float: ...
+    @property
+    def solver(self) -> SolverName: ...
+
+def solve_qp(
+    Q: npt.ArrayLike,
+    p: npt.ArrayLike,
+    J: npt.ArrayLike | None = None,
+    d: npt.ArrayLike | None = None,
+    A: npt.ArrayLike | None = None,
+    b: npt.ArrayLike | None = None,
+    lower: npt.ArrayLike | None = None,
+    upper: npt.ArrayLike | None = None,
+    solver: SolverName = "pc",
+    tol: float = 1e-9,
+    max_iter: int = 100000,
+    polish: bool = True,
+) -> QpResult:
+    """min 1/2 x'Qx + p'x  s.t.  J x = d,  A x <= b,  lower <= x <= upper."""
+
+@final
+class Path:
+    """A desired tip path relative to a start point; exact derivatives."""
+
+    @staticmethod
+    def circle(radius: float = 0.2, tilt: float = ..., duration: float = 10.0) -> Path: ...
+    @staticmethod
+    def tricuspid(a: float = 0.05, tilt: float = ..., duration: float = 10.0) -> Path: ...
+    @staticmethod
+    def rhodonea(
+        a: float = 0.06, k: float = 2.0, tilt: float = ..., duration: float = 10.0
+    ) -> Path: ...
+    @staticmethod
+    def waypoints(points: npt.ArrayLike, duration: float) -> Path: ...
+    @staticmethod
+    def named(name: Literal["circle", "tricuspid", "rhodonea"]) -> Path: ...
+    @property
+    def kind(self) -> Literal["circle", "tricuspid", "rhodonea", "waypoints"]: ...
+    @property
+    def duration(self) -> float: ...
+    def evaluate(self, t: float, start: npt.ArrayLike) -> tuple[_F, _F, _F]:
+        """(r, dr, ddr) at time t, (3,) each."""
+    def sample(self, times: npt.ArrayLike, start: npt.ArrayLike) -> tuple[_F, _F, _F]:
+        """(r, dr, ddr) at each time, (N, 3) each."""
+
+@final
+class Trajectory:
+    """A recorded run: one row per control step."""
+
+    def __len__(self) -> int: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def dt(self) -> float: ...
+    @property
+    def wall_time(self) -> float: ...
+    @property
+    def t(self) -> _F: ...
+    @property
+    def q(self) -> _F: ...
+    @property
+    def dq(self) -> _F: ...
+    @property
+    def ddq(self) -> _F: ...
+    @property
+    def tip(self) -> _F: ...
+    @property
+    def reference(self) -> _F: ...
+    @property
+    def error(self) -> _F: ...
+    @property
+    def min_distance(self) -> _F: ...
+    @property
+    def iterations(self) -> _U: ...
+    @property
+    def residual(self) -> _F: ...
+    @property
+    def active_pairs(self) -> _U: ...
+    @property
+    def status(self) -> list[StatusName]: ...
+    @property
+    def robot(self) -> Robot: ...
+    @property
+    def scene(self) -> Scene: ...
+    @property
+    def path(self) -> Path: ...
+    @property
+    def settings(self) -> dict[str, Any]: ...
+    def summary(self, d_inner: float | None = None) -> dict[str, Any]:
+        """max_error, min_distance(_time), final_distance, collision_intervals,
+        limits_respected, q/dq/ddq_violations, max_dq_jump, iterations_median/p99/max,
+        max_iterations, status_counts, failed_steps, wall_time_s, steps."""
+
+def simulate(
+    robot: Robot,
+    scene: Scene,
+    path: str | Path = "circle",
+    scheme: SchemeName = "aloa",
+    duration: float | None = None,
+    dt: float = 1e-3,
+    q0: npt.ArrayLike | None = None,
+    dq0: npt.ArrayLike | None = None,
+    solver: SolverName = "pc",
+    progress: Callable[[int, int], object] | None = None,
+    **settings: Any,
+) -> Trajectory: ...
+
+@final
+class Scenario:
+    """One figure of the paper (SPEC §7)."""
+
+    @property
+    def name(self) -> str: ...
+    @property
+    def scheme(self) -> SchemeName: ...
+    @property
+    def path(self) -> Literal["circle", "tricuspid", "rhodonea"]: ...
+    @property
+    def obstacle(self) -> Literal["window", "point"]: ...
+    @property
+    def paper_max_error(self) -> float | None: ...
+    @property
+    def paper_collision(self) -> tuple[float, float] | None: ...
+    @property
+    def scene(self) -> Scene: ...
+    @property
+    def reference_path(self) -> Path: ...
+    @property
+    def settings(self) -> dict[str, Any]: ...
+    def simulate(
+        self,
+        dt: float = 1e-3,
+        duration: float | None = None,
+        solver: SolverName = "pc",
+        progress: Callable[[int, int], object] | None = None,
+        **settings: Any,
+    ) -> Trajectory: ...
+
+def scenario(name: str) -> Scenario: ...
+def scenarios() -> list[Scenario]: ...
