@@ -1,0 +1,41 @@
+"""Shared fixtures of the Python tests: robots, scenes and the repository's assets."""
+
+from __future__ import annotations
+
+import pathlib
+
+import numpy as np
+import pytest
+
+import aloa
+
+ASSETS = pathlib.Path(__file__).resolve().parents[2] / "assets"
+
+# SPEC §3 test vectors.
+DQ_SPEC = np.array([0.1, -0.2, 0.3, 0.1, -0.1, 0.2, 0.3, -0.2])
+Q_SPEC = np.array([0.3, -0.5, 0.7, 1.2, -0.4, 0.9, -1.1, 0.6])
+
+
+@pytest.fixture(scope="session")
+def pa10() -> aloa.Robot:
+    return aloa.Robot.pa10()
+
+
+@pytest.fixture(scope="session")
+def panda() -> aloa.Robot:
+    return aloa.Robot.panda()
+
+
+@pytest.fixture(scope="session")
+def window() -> aloa.Scene:
+    return aloa.Scene.paper("window")
+
+
+@pytest.fixture(scope="session")
+def point_scene() -> aloa.Scene:
+    return aloa.Scene.paper("point")
+
+
+@pytest.fixture
+def rng() -> np.random.Generator:
+    return np.random.default_rng(20190)

@@ -1,0 +1,126 @@
+"""The plot and the command line: files written, table printed, exit codes."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import aloa
+from aloa import cli
+
+pytest.importorskip("matplotlib")
+
+
+def test_plot_writes_a_png_with_six_panels(tmp_path, pa10, window):
+    traj = aloa.simulate(pa10, window, scheme="man", duration=4.0, dt=0.02)
+    fig = aloa.plot.figure(traj)
+    assert len([ax for ax in fig.axes if ax.get_title()]) == 6
+    out = aloa.plot.trajectory(traj, tmp_path / "fig.png", title="MAN, circle, window")
+    data = (tmp_path / "fig.png").read_bytes()
+    assert out.endswith("fig.png") and data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000
+
+
+def test_plot_draws_every_obstacle_kind(tmp_path, pa10):
+    scene = aloa.Scene(
+        [
+            aloa.Point([0.3, 0.3, 0.3]),
+            aloa.Segment([0.5, -0.5, 0.0], [0.5, 0.5, 0.0]),
+            aloa.Sphere([0.0, 0.6, 0.6], 0.1),
+            aloa.Box([0.0, -0.6, 0.6], [0.1, 0.2, 0.3]),
+            aloa.Capsule([0.6, 0.0, 0.0], [0.6, 0.0, 1.0], 0.05),
+            aloa.ConvexHull(np.array([[1, 0, 0], [1.2, 0, 0], [1, 0.2, 0]])),
+        ]
+    )
+    traj = aloa.simulate(pa10, scene, duration=1.0, dt=0.05)
+    aloa.plot.trajectory(traj, tmp_path / "kinds.png")
+    assert (tmp_path / "kinds.png").stat().st_size > 20_000
+
+
+def test_reproduce_writes_figures_and_summaries(tmp_path, capsys):
+    rc = cli.main(["reproduce", "--out", str(tmp_path), "--dt", "0.01", "--only", "fig2", "fig3"])
+    assert rc == 0
+    printed = capsys.readouterr().out
+    assert "| fig2 | MAN | circle | window |" in printed and "| fig3 | ALOA |" in printed
+    assert (tmp_path / "fig2.png").exists() and (tmp_path / "fig3.png").exists()
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    by_name = {s["name"]: s for s in summary["scenarios"]}
+    assert summary["dt"] == 0.01 and set(by_name) == {"fig2", "fig3"}
+    assert by_name["fig3"]["ok"] and by_name["fig3"]["summary"]["collision_intervals"] == []
+    assert by_name["fig2"]["summary"]["collision_intervals"]
+    assert by_name["fig2"]["paper_collision"] == [2.52, 3.84]
+    md = (tmp_path / "summary.md").read_text()
+    assert "paper d<0.05 (s)" in md and "[2.52, 3.84]" in md
+
+
+def test_reproduce_rejects_unknown_scenarios(tmp_path):
+    assert cli.main(["reproduce", "--out", str(tmp_path), "--only", "fig42"]) == 2
+
+
+def test_expectations_name_what_failed():
+    ok = {
+        "collision_intervals": [],
+        "limits_respected": True,
+        "q_violations": {"count": 0, "worst_excess": 0.0},
+        "dq_violations": {"count": 0, "worst_excess": 0.0},
+        "ddq_violations": {"count": 0, "worst_excess": 0.0},
+    }
+    assert cli._expectations("fig3", "aloa", ok) == []
+    collided = dict(ok, collision_intervals=[(1.0, 2.0)])
+    assert "ALOA collided" in cli._expectations("fig3", "aloa", collided)[0]
+    broke = dict(ok, limits_respected=False, ddq_violations={"count": 3, "worst_excess": 0.01})
+    assert "ddq x3" in cli._expectations("fig5", "aloa", broke)[0]
+    assert cli._expectations("fig2", "man", ok) == ["the MAN baseline did not collide"]
+    assert cli._expectations("fig4", "man", ok) == []  # the small tricuspid only grazes
+
+
+def test_simulate_command_writes_png_csv_and_summary(tmp_path, capsys):
+    rc = cli.main(
+        [
+            "simulate",
+            "--robot",
+            "pa10",
+            "--obstacle",
+            "point",
+            "--path",
+            "rhodonea",
+            "--scheme",
+            "aloa",
+            "--dt",
+            "0.02",
+            "--duration",
+            "3",
+            "--out",
+            str(tmp_path),
+        ]
+    )
+    assert rc == 0
+    stem = tmp_path / "aloa_rhodonea_point"
+    assert stem.with_suffix(".png").exists()
+    rows = stem.with_suffix(".csv").read_text().splitlines()
+    assert rows[0].startswith("t,q1,") and len(rows) == 1 + 151
+    record = json.loads((tmp_path / "summary.json").read_text())
+    assert record["summary"]["steps"] == 151 and record["scheme"] == "aloa"
+    assert "max error" in capsys.readouterr().out
+
+
+def test_simulate_command_loads_a_urdf_and_reports_bad_files(tmp_path, capsys):
+    from conftest import ASSETS
+
+    args = [
+        "simulate",
+        "--robot",
+        str(ASSETS / "panda.urdf"),
+        "--duration",
+        "0.5",
+        "--dt",
+        "0.05",
+        "--out",
+        str(tmp_path),
+    ]
+    assert cli.main(args) == 0
+    assert (
+        cli.main(["simulate", "--robot", str(tmp_path / "none.urdf"), "--out", str(tmp_path)]) == 2
+    )
+    assert "cannot read URDF" in capsys.readouterr().err
