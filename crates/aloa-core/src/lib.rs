@@ -16,11 +16,14 @@
 //! | [`robot`] | the kinematic model, loaded from URDF |
 //! | [`kinematics`] | forward kinematics, point Jacobians and their time derivatives |
 //! | [`error`] | set-up errors (bad URDF, wrong sizes) |
+//! | [`qp`] | the dense QP of eq. 14–17 and the outcome of a solve |
 
 pub mod error;
 pub mod kinematics;
+pub mod qp;
 pub mod robot;
 
 pub use error::{AloaError, UrdfError};
 pub use kinematics::KinematicsData;
+pub use qp::{QpError, QpInfo, QpProblem, QpStatus};
 pub use robot::Robot;

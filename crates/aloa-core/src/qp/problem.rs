@@ -1,0 +1,282 @@
+//! [`QpProblem`]: the dense QP of eq. 14–17,
+//!
+//! ```text
+//! minimize ½ xᵀQx + pᵀx   s.t.   J x = d,   A x ≤ b,   lower ≤ x ≤ upper,
+//! ```
+//!
+//! allocated once for a fixed number of unknowns `n`, equalities `m_eq` and a capacity of
+//! inequality rows, of which a varying number `n_ineq` is active at each control tick.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::QpError;
+
+/// The QP of eq. 14–17 in dense form. Sized once by [`QpProblem::new`]; refilled in place.
+///
+/// Only the first [`n_ineq`](Self::n_ineq) rows of `A`, `b` and `row_keys` are part of the
+/// problem; the rest is spare capacity. `lower`/`upper` may hold `-∞`/`+∞` (no bound);
+/// every other entry must be finite.
+///
+/// Crossed bounds (`lower[i] > upper[i]`) are not a set-up error: eq. 13 produces them at
+/// run time when a joint is already past its limits, so they are a property of this tick's
+/// problem, and the solvers report it as [`QpStatus::Infeasible`](super::QpStatus).
+// The field names are the paper's symbols (eq. 14–17).
+#[allow(non_snake_case)]
+#[derive(Clone, Debug, PartialEq)]
+pub struct QpProblem {
+    /// Hessian `Q` (n×n, symmetric positive semidefinite; eq. 14 uses `I`).
+    pub Q: DMatrix<f64>,
+    /// Linear cost `p` (n; eq. 14 uses `0`).
+    pub p: DVector<f64>,
+    /// Equality matrix `J` (m_eq×n): the tip Jacobian of eq. 6/15.
+    pub J: DMatrix<f64>,
+    /// Equality right-hand side `d` (m_eq), eq. 6.
+    pub d: DVector<f64>,
+    /// Inequality rows `A` (capacity×n), eq. 4/5/16; rows `0..n_ineq` are active.
+    pub A: DMatrix<f64>,
+    /// Inequality right-hand sides `b` (capacity), eq. 5/16.
+    pub b: DVector<f64>,
+    /// Lower bounds `eta_minus` (n), eq. 13/17.
+    pub lower: DVector<f64>,
+    /// Upper bounds `eta_plus` (n), eq. 13/17.
+    pub upper: DVector<f64>,
+    /// Number of active inequality rows.
+    pub n_ineq: usize,
+    /// Identity of each inequality row (e.g. a link×obstacle pair id). The eq.-19 solver
+    /// uses it to carry a row's dual from one solve to the next when rows appear and
+    /// disappear; keys should be unique among the active rows.
+    pub row_keys: Vec<u64>,
+}
+
+impl QpProblem {
+    /// A problem with `n` unknowns, `m_eq` equalities and room for `max_ineq` inequality
+    /// rows. Starts as `Q = I`, `p = 0`, `J = 0`, `d = 0`, no inequalities, no bounds.
+    pub fn new(n: usize, m_eq: usize, max_ineq: usize) -> Self {
+        Self {
+            Q: DMatrix::identity(n, n),
+            p: DVector::zeros(n),
+            J: DMatrix::zeros(m_eq, n),
+            d: DVector::zeros(m_eq),
+            A: DMatrix::zeros(max_ineq, n),
+            b: DVector::zeros(max_ineq),
+            lower: DVector::from_element(n, f64::NEG_INFINITY),
+            upper: DVector::from_element(n, f64::INFINITY),
+            n_ineq: 0,
+            row_keys: vec![0; max_ineq],
+        }
+    }
+
+    /// Builds a problem from user matrices (the Python `solve_qp(Q, p, J, d, A, b, lower,
+    /// upper)` path). `A` may have zero rows. Row `i` of `A` gets key `i`. The result is
+    /// [`validate`](Self::validate)d.
+    ///
+    /// # Errors
+    /// [`QpError::SizeMismatch`] naming the first input whose size disagrees with `n =
+    /// Q.nrows()`, `m_eq = J.nrows()` or `A.nrows()`; then any error of `validate`.
+    // The argument list mirrors the Python signature one to one.
+    #[allow(clippy::too_many_arguments, non_snake_case)]
+    pub fn from_dense(
+        Q: &DMatrix<f64>,
+        p: &DVector<f64>,
+        J: &DMatrix<f64>,
+        d: &DVector<f64>,
+        A: &DMatrix<f64>,
+        b: &DVector<f64>,
+        lower: &DVector<f64>,
+        upper: &DVector<f64>,
+    ) -> Result<Self, QpError> {
+        let n = Q.nrows();
+        let m_eq = J.nrows();
+        let k = A.nrows();
+        let checks: [(&'static str, usize, usize); 8] = [
+            ("Q columns", n, Q.ncols()),
+            ("p length", n, p.len()),
+            ("J columns", n, J.ncols()),
+            ("d length", m_eq, d.len()),
+            ("A columns", n, A.ncols()),
+            ("b length", k, b.len()),
+            ("lower length", n, lower.len()),
+            ("upper length", n, upper.len()),
+        ];
+        for (what, expected, got) in checks {
+            if expected != got {
+                return Err(QpError::SizeMismatch {
+                    what,
+                    expected,
+                    got,
+                });
+            }
+        }
+        let problem = Self {
+            Q: Q.clone(),
+            p: p.clone(),
+            J: J.clone(),
+            d: d.clone(),
+            A: A.clone(),
+            b: b.clone(),
+            lower: lower.clone(),
+            upper: upper.clone(),
+            n_ineq: k,
+            row_keys: (0..k as u64).collect(),
+        };
+        problem.validate()?;
+        Ok(problem)
+    }
+
+    /// Number of unknowns `n`.
+    pub fn n(&self) -> usize {
+        self.Q.nrows()
+    }
+
+    /// Number of equality rows `m_eq`.
+    pub fn m_eq(&self) -> usize {
+        self.J.nrows()
+    }
+
+    /// Capacity of inequality rows.
+    pub fn max_ineq(&self) -> usize {
+        self.A.nrows()
+    }
+
+    /// Drops all inequality rows (keeps the storage).
+    pub fn clear_inequalities(&mut self) {
+        self.n_ineq = 0;
+    }
+
+    /// Appends the inequality row `row · x ≤ b` with identity `key`. Copies into the
+    /// preallocated storage; never allocates.
+    ///
+    /// # Errors
+    /// [`QpError::CapacityExceeded`] when all rows are in use, [`QpError::SizeMismatch`]
+    /// when `row.len() != n`. The problem is unchanged on error.
+    pub fn push_inequality(&mut self, row: &[f64], b: f64, key: u64) -> Result<(), QpError> {
+        let n = self.n();
+        if row.len() != n {
+            return Err(QpError::SizeMismatch {
+                what: "inequality row length",
+                expected: n,
+                got: row.len(),
+            });
+        }
+        let i = self.n_ineq;
+        if i >= self.max_ineq() || i >= self.b.len() || i >= self.row_keys.len() {
+            return Err(QpError::CapacityExceeded {
+                capacity: self.max_ineq(),
+            });
+        }
+        for (j, &v) in row.iter().enumerate() {
+            self.A[(i, j)] = v;
+        }
+        self.b[i] = b;
+        self.row_keys[i] = key;
+        self.n_ineq = i + 1;
+        Ok(())
+    }
+
+    /// Checks sizes, `n_ineq ≤ capacity`, finiteness (bounds may be infinite but not NaN),
+    /// and symmetry of `Q` (to `1e-12` relative to its largest entry).
+    ///
+    /// Crossed bounds pass: they make the problem infeasible, which the solvers report.
+    ///
+    /// # Errors
+    /// The first [`QpError`] found.
+    pub fn validate(&self) -> Result<(), QpError> {
+        let n = self.n();
+        let m_eq = self.m_eq();
+        let cap = self.max_ineq();
+        let checks: [(&'static str, usize, usize); 8] = [
+            ("Q columns", n, self.Q.ncols()),
+            ("p length", n, self.p.len()),
+            ("J columns", n, self.J.ncols()),
+            ("d length", m_eq, self.d.len()),
+            ("A columns", n, self.A.ncols()),
+            ("b length", cap, self.b.len()),
+            ("row_keys length", cap, self.row_keys.len()),
+            ("lower length", n, self.lower.len()),
+        ];
+        for (what, expected, got) in checks {
+            if expected != got {
+                return Err(QpError::SizeMismatch {
+                    what,
+                    expected,
+                    got,
+                });
+            }
+        }
+        if self.upper.len() != n {
+            return Err(QpError::SizeMismatch {
+                what: "upper length",
+                expected: n,
+                got: self.upper.len(),
+            });
+        }
+        if self.n_ineq > cap {
+            return Err(QpError::CapacityExceeded { capacity: cap });
+        }
+        let k = self.n_ineq;
+        let first_non_finite = |v: &[f64]| v.iter().position(|x| !x.is_finite());
+        if let Some(index) = first_non_finite(self.Q.as_slice()) {
+            return Err(QpError::NonFinite { what: "Q", index });
+        }
+        if let Some(index) = first_non_finite(self.p.as_slice()) {
+            return Err(QpError::NonFinite { what: "p", index });
+        }
+        if let Some(index) = first_non_finite(self.J.as_slice()) {
+            return Err(QpError::NonFinite { what: "J", index });
+        }
+        if let Some(index) = first_non_finite(self.d.as_slice()) {
+            return Err(QpError::NonFinite { what: "d", index });
+        }
+        for j in 0..n {
+            for i in 0..k {
+                if !self.A[(i, j)].is_finite() {
+                    return Err(QpError::NonFinite {
+                        what: "A",
+                        index: i + j * cap,
+                    });
+                }
+            }
+        }
+        if let Some(index) = first_non_finite(&self.b.as_slice()[..k]) {
+            return Err(QpError::NonFinite { what: "b", index });
+        }
+        if let Some(index) = self
+            .lower
+            .iter()
+            .position(|x| x.is_nan() || *x == f64::INFINITY)
+        {
+            return Err(QpError::NonFinite {
+                what: "lower",
+                index,
+            });
+        }
+        if let Some(index) = self
+            .upper
+            .iter()
+            .position(|x| x.is_nan() || *x == f64::NEG_INFINITY)
+        {
+            return Err(QpError::NonFinite {
+                what: "upper",
+                index,
+            });
+        }
+        let scale = self.Q.amax().max(f64::MIN_POSITIVE);
+        let mut worst = (0, 0, 0.0);
+        for c in 0..n {
+            for r in 0..c {
+                let gap = (self.Q[(r, c)] - self.Q[(c, r)]).abs();
+                if gap > worst.2 {
+                    worst = (r, c, gap);
+                }
+            }
+        }
+        if worst.2 > 1e-12 * scale {
+            return Err(QpError::NotSymmetric {
+                row: worst.0,
+                col: worst.1,
+                gap: worst.2,
+            });
+        }
+        Ok(())
+    }
+}

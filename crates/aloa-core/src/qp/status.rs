@@ -1,0 +1,53 @@
+//! The outcome of one QP solve, as data (never an error): [`QpStatus`] and [`QpInfo`].
+
+/// How a solve ended.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum QpStatus {
+    /// The KKT residual reached the tolerance; `x()` is the optimum.
+    Solved,
+    /// The iteration cap was reached first; `x()` is the last iterate (inside the bounds).
+    MaxIterations,
+    /// The input holds NaN or infinity where it must not, the problem's sizes do not fit
+    /// the solver, or the arithmetic broke down; `x()` is the last finite iterate.
+    NumericalError,
+    /// The constraints admit no point (for Clarabel also: the objective is unbounded below).
+    /// For the eq.-19 solver this is reported only with proof: crossed bounds
+    /// (`lower > upper`), or a Farkas certificate built from its diverging duals.
+    Infeasible,
+}
+
+impl QpStatus {
+    /// A stable lowercase name, e.g. for Python (`"solved"`, `"max_iterations"`, ...).
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            QpStatus::Solved => "solved",
+            QpStatus::MaxIterations => "max_iterations",
+            QpStatus::NumericalError => "numerical_error",
+            QpStatus::Infeasible => "infeasible",
+        }
+    }
+
+    /// `true` only for [`QpStatus::Solved`].
+    pub const fn is_solved(self) -> bool {
+        matches!(self, QpStatus::Solved)
+    }
+}
+
+impl core::fmt::Display for QpStatus {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// Summary of one solve.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct QpInfo {
+    /// How the solve ended.
+    pub status: QpStatus,
+    /// Iterations spent. For the eq.-19 solver: projection steps (eq. 19) plus active-set
+    /// solves; for Clarabel: interior-point iterations.
+    pub iterations: u32,
+    /// `|e(y)|₂`, the natural KKT residual of SPEC §2 at the returned point (both solvers
+    /// report it in this one metric, so their numbers compare). NaN if it could not be formed.
+    pub residual: f64,
+}
