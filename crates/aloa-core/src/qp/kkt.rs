@@ -1,0 +1,199 @@
+//! The KKT map of SPEC §2 on a [`QpProblem`], allocation-free, shared by the solvers.
+//!
+//! With `y = [x; mu; nu]` (n + m_eq + n_ineq, the rows in use):
+//!
+//! ```text
+//! W y + q = [ Q x - Jᵀ mu + Aᵀ nu + p ;  J x - d ;  -A x + b ]      (eq. 18, sign fixed)
+//! Wᵀ e    = [ Qᵀ e_x + Jᵀ e_mu - Aᵀ e_nu ;  -J e_x ;  A e_x ]
+//! e(y)    = y - P_Ω(y - (W y + q))                                   (natural residual)
+//! ```
+//!
+//! `P_Ω` clips `x` to `[lower, upper]`, leaves `mu` free and clips `nu` at 0. Matrices are
+//! read in nalgebra's column-major storage, so a column of `J` or `A` is a contiguous slice.
+
+use super::QpProblem;
+
+/// Sizes of the problem as the loops need them: `n`, `m_eq`, active rows `k`, and the
+/// column stride `cap` of `A`.
+#[derive(Copy, Clone, Debug)]
+pub(crate) struct Dims {
+    pub n: usize,
+    pub m: usize,
+    pub k: usize,
+    pub cap: usize,
+}
+
+impl Dims {
+    pub fn of(problem: &QpProblem) -> Self {
+        Self {
+            n: problem.n(),
+            m: problem.m_eq(),
+            k: problem.n_ineq,
+            cap: problem.max_ineq(),
+        }
+    }
+
+    /// Length of `y` for the rows in use.
+    pub fn len(&self) -> usize {
+        self.n + self.m + self.k
+    }
+}
+
+#[inline]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(u, v)| u * v).sum()
+}
+
+/// `r = W y + q` (eq. 18/19) over the first `dims.len()` entries.
+pub(crate) fn apply_w(problem: &QpProblem, dims: Dims, y: &[f64], r: &mut [f64]) {
+    let Dims { n, m, k, cap } = dims;
+    let (x, rest) = y.split_at(n);
+    let (mu, rest) = rest.split_at(m);
+    let nu = &rest[..k];
+    let (rx, rest) = r.split_at_mut(n);
+    let (rmu, rest) = rest.split_at_mut(m);
+    let rnu = &mut rest[..k];
+    let q = problem.Q.as_slice();
+    let jm = problem.J.as_slice();
+    let a = problem.A.as_slice();
+    rx.copy_from_slice(problem.p.as_slice());
+    for (ri, di) in rmu.iter_mut().zip(problem.d.iter()) {
+        *ri = -di;
+    }
+    rnu.copy_from_slice(&problem.b.as_slice()[..k]);
+    for j in 0..n {
+        let xj = x[j];
+        for (ri, qij) in rx.iter_mut().zip(&q[j * n..(j + 1) * n]) {
+            *ri += qij * xj;
+        }
+        let jc = &jm[j * m..(j + 1) * m];
+        let ac = &a[j * cap..j * cap + k];
+        rx[j] += dot(ac, nu) - dot(jc, mu);
+        for (ri, jij) in rmu.iter_mut().zip(jc) {
+            *ri += jij * xj;
+        }
+        for (ri, aij) in rnu.iter_mut().zip(ac) {
+            *ri -= aij * xj;
+        }
+    }
+}
+
+/// `t = Wᵀ e` over the first `dims.len()` entries.
+pub(crate) fn apply_wt(problem: &QpProblem, dims: Dims, e: &[f64], t: &mut [f64]) {
+    let Dims { n, m, k, cap } = dims;
+    let (ex, rest) = e.split_at(n);
+    let (emu, rest) = rest.split_at(m);
+    let enu = &rest[..k];
+    let (tx, rest) = t.split_at_mut(n);
+    let (tmu, rest) = rest.split_at_mut(m);
+    let tnu = &mut rest[..k];
+    let q = problem.Q.as_slice();
+    let jm = problem.J.as_slice();
+    let a = problem.A.as_slice();
+    tmu.fill(0.0);
+    tnu.fill(0.0);
+    for j in 0..n {
+        let jc = &jm[j * m..(j + 1) * m];
+        let ac = &a[j * cap..j * cap + k];
+        tx[j] = dot(&q[j * n..(j + 1) * n], ex) + dot(jc, emu) - dot(ac, enu);
+        let xj = ex[j];
+        for (ti, jij) in tmu.iter_mut().zip(jc) {
+            *ti -= jij * xj;
+        }
+        for (ti, aij) in tnu.iter_mut().zip(ac) {
+            *ti += aij * xj;
+        }
+    }
+}
+
+/// `P_Ω` of one component `i` of `y`.
+#[inline]
+pub(crate) fn project_component(problem: &QpProblem, dims: Dims, i: usize, v: f64) -> f64 {
+    if i < dims.n {
+        // max/min rather than clamp: clamp panics on crossed bounds, which solvers reject
+        // before iterating but must never turn into a panic.
+        v.min(problem.upper[i]).max(problem.lower[i])
+    } else if i < dims.n + dims.m {
+        v
+    } else {
+        v.max(0.0)
+    }
+}
+
+/// `P_Ω` in place over the first `dims.len()` entries.
+pub(crate) fn project(problem: &QpProblem, dims: Dims, y: &mut [f64]) {
+    for (i, v) in y[..dims.len()].iter_mut().enumerate() {
+        *v = project_component(problem, dims, i, *v);
+    }
+}
+
+/// Fills `r = W y + q` and `e = e(y)`; returns `|e|₂²`.
+pub(crate) fn natural_residual(
+    problem: &QpProblem,
+    dims: Dims,
+    y: &[f64],
+    r: &mut [f64],
+    e: &mut [f64],
+) -> f64 {
+    apply_w(problem, dims, y, r);
+    let mut sq = 0.0;
+    for i in 0..dims.len() {
+        let ei = y[i] - project_component(problem, dims, i, y[i] - r[i]);
+        e[i] = ei;
+        sq += ei * ei;
+    }
+    sq
+}
+
+/// Scans the rows in use for input the solvers cannot iterate on: NaN or infinity in
+/// `Q, p, J, d, A, b`, NaN bounds, `lower = +∞` or `upper = -∞`. Allocation-free.
+pub(crate) fn has_bad_input(problem: &QpProblem, dims: Dims) -> bool {
+    let bad = |v: &[f64]| v.iter().any(|x| !x.is_finite());
+    if bad(problem.Q.as_slice())
+        || bad(problem.p.as_slice())
+        || bad(problem.J.as_slice())
+        || bad(problem.d.as_slice())
+        || bad(&problem.b.as_slice()[..dims.k])
+    {
+        return true;
+    }
+    let a = problem.A.as_slice();
+    if (0..dims.n).any(|j| bad(&a[j * dims.cap..j * dims.cap + dims.k])) {
+        return true;
+    }
+    problem
+        .lower
+        .iter()
+        .any(|l| l.is_nan() || *l == f64::INFINITY)
+        || problem
+            .upper
+            .iter()
+            .any(|u| u.is_nan() || *u == f64::NEG_INFINITY)
+}
+
+/// `true` when the problem's arrays have the sizes its own `n`, `m_eq` and capacity imply
+/// and `n_ineq` fits. Guards the slicing above against hand-edited public fields.
+pub(crate) fn sizes_consistent(problem: &QpProblem) -> bool {
+    let n = problem.n();
+    let m = problem.m_eq();
+    let cap = problem.max_ineq();
+    problem.Q.ncols() == n
+        && problem.p.len() == n
+        && problem.J.ncols() == n
+        && problem.d.len() == m
+        && problem.A.ncols() == n
+        && problem.b.len() == cap
+        && problem.row_keys.len() == cap
+        && problem.lower.len() == n
+        && problem.upper.len() == n
+        && problem.n_ineq <= cap
+}
+
+/// `true` when some `lower[i] > upper[i]`.
+pub(crate) fn has_crossed_bounds(problem: &QpProblem) -> bool {
+    problem
+        .lower
+        .iter()
+        .zip(problem.upper.iter())
+        .any(|(l, u)| l > u)
+}
