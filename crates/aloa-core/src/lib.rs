@@ -16,7 +16,7 @@
 //! | [`robot`] | the kinematic model, loaded from URDF |
 //! | [`kinematics`] | forward kinematics, point Jacobians and their time derivatives |
 //! | [`error`] | set-up errors (bad URDF, wrong sizes) |
-//! | [`qp`] | the dense QP of eq. 14–17 and its eq.-19 solver |
+//! | [`qp`] | the dense QP of eq. 14–17, the eq.-19 solver and a Clarabel cross-check |
 
 pub mod error;
 pub mod kinematics;
@@ -25,5 +25,8 @@ pub mod robot;
 
 pub use error::{AloaError, UrdfError};
 pub use kinematics::KinematicsData;
-pub use qp::{PcSettings, PcSolver, PcStats, QpError, QpInfo, QpProblem, QpStatus};
+pub use qp::{
+    ClarabelOracle, PcSettings, PcSolver, PcStats, QpError, QpInfo, QpProblem, QpSolver,
+    QpSolverKind, QpStatus,
+};
 pub use robot::Robot;

@@ -15,19 +15,107 @@
 //! | [`QpProblem::from_dense`] | a problem from user matrices (Python `solve_qp`) |
 //! | [`PcSolver::new`], [`PcSolver::solve`], [`PcSolver::x`] | the paper's eq.-19 iteration with verified active-set acceleration; warm-started, allocation-free |
 //! | [`PcSettings`] | its settings (`polish = false`: the paper's method alone) |
+//! | [`ClarabelOracle::solve`] | the same QP by Clarabel, the independent cross-check |
+//! | [`QpSolver`], [`QpSolverKind`] | either solver behind one interface, chosen by settings |
 //! | [`QpStatus`], [`QpInfo`] | the outcome of a solve, as data |
 //! | [`QpError`] | set-up errors (sizes, non-finite data, settings) |
 //!
-//! The solver reports `|e(y)|₂` of SPEC §2, the natural residual of the KKT conditions.
+//! Both solvers report the same residual, `|e(y)|₂` of SPEC §2 (the natural residual of
+//! the KKT conditions), so their answers compare in one metric.
 
 mod dense;
 mod error;
 mod kkt;
+mod oracle;
 mod pc;
 mod problem;
 mod status;
 
 pub use error::QpError;
+pub use oracle::ClarabelOracle;
 pub use pc::{PcSettings, PcSolver, PcStats};
 pub use problem::QpProblem;
 pub use status::{QpInfo, QpStatus};
+
+/// Which solver a [`QpSolver`] runs.
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq)]
+pub enum QpSolverKind {
+    /// [`PcSolver`]: eq. 19, warm-started, allocation-free (the default).
+    #[default]
+    Pc,
+    /// [`ClarabelOracle`]: interior point; allocates per solve.
+    Clarabel,
+}
+
+impl QpSolverKind {
+    /// A stable lowercase name (`"pc"`, `"clarabel"`).
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            QpSolverKind::Pc => "pc",
+            QpSolverKind::Clarabel => "clarabel",
+        }
+    }
+}
+
+/// One of the two solvers behind one interface, so a controller can select by settings.
+// A controller owns one and never moves it in a loop, so the size gap between the
+// variants costs nothing, while boxing would add an indirection to every solve.
+#[allow(clippy::large_enum_variant)]
+#[derive(Clone, Debug)]
+pub enum QpSolver {
+    /// The eq.-19 solver.
+    Pc(PcSolver),
+    /// The Clarabel cross-check.
+    Clarabel(ClarabelOracle),
+}
+
+impl QpSolver {
+    /// A solver of `kind` for `n` unknowns, `m_eq` equalities and up to `max_ineq` rows;
+    /// `pc_settings` is used by the `Pc` kind only.
+    ///
+    /// # Errors
+    /// [`QpError::InvalidSetting`] if `kind` is `Pc` and the settings do not validate.
+    pub fn new(
+        kind: QpSolverKind,
+        n: usize,
+        m_eq: usize,
+        max_ineq: usize,
+        pc_settings: PcSettings,
+    ) -> Result<Self, QpError> {
+        Ok(match kind {
+            QpSolverKind::Pc => QpSolver::Pc(PcSolver::new(n, m_eq, max_ineq, pc_settings)?),
+            QpSolverKind::Clarabel => QpSolver::Clarabel(ClarabelOracle::new(n, m_eq, max_ineq)),
+        })
+    }
+
+    /// Which solver this is.
+    pub fn kind(&self) -> QpSolverKind {
+        match self {
+            QpSolver::Pc(_) => QpSolverKind::Pc,
+            QpSolver::Clarabel(_) => QpSolverKind::Clarabel,
+        }
+    }
+
+    /// Solves `problem` (see [`PcSolver::solve`], [`ClarabelOracle::solve`]).
+    pub fn solve(&mut self, problem: &QpProblem) -> QpInfo {
+        match self {
+            QpSolver::Pc(s) => s.solve(problem),
+            QpSolver::Clarabel(s) => s.solve(problem),
+        }
+    }
+
+    /// `x` of the last solve.
+    pub fn x(&self) -> &[f64] {
+        match self {
+            QpSolver::Pc(s) => s.x(),
+            QpSolver::Clarabel(s) => s.x(),
+        }
+    }
+
+    /// Forgets the warm start (no effect on Clarabel, which starts cold anyway).
+    pub fn reset(&mut self) {
+        if let QpSolver::Pc(s) = self {
+            s.reset();
+        }
+    }
+}
