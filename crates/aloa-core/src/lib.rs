@@ -15,8 +15,10 @@
 //! |---|---|
 //! | [`robot`] | the kinematic model, loaded from URDF |
 //! | [`kinematics`] | forward kinematics, point Jacobians and their time derivatives |
+//! | [`distance`] | obstacles, scenes and link–obstacle distances |
 //! | [`error`] | set-up errors (bad URDF, wrong sizes) |
 
+pub mod distance;
 pub mod error;
 pub mod kinematics;
 pub mod robot;
