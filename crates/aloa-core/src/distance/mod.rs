@@ -4,15 +4,39 @@
 //! the signed distance, the critical point `C` on the link, the closest obstacle point `O`
 //! and the unit normal from `O` towards `C`.
 //!
+//! The input is world-space geometry only — one [`LinkCapsule`] per link, produced by the
+//! robot module from the kinematics (the paper's links are segments: radius 0) — so this
+//! module does not depend on the kinematics.
+//!
 //! ## Entry points
 //!
 //! | item | what it does |
 //! |---|---|
+//! | [`distance_capsule_point`], [`distance_capsule_ball`], [`distance_capsule_segment`], [`distance_capsule_capsule`], [`distance_capsule_polyline`] | closed-form link queries |
 //! | [`closest_points_segment_point`], [`closest_points_segment_segment`], [`distance_segment_point`], [`distance_segment_segment`] | the underlying closed forms |
+//!
+//! ## Conventions
+//!
+//! * Distances are signed: surface to surface, negative when penetrating. For a link with a
+//!   radius, `C` lies on its surface: `C = axis point - radius · normal`.
+//! * `C - O = distance · normal` always; `normal` is the way out, so a constraint row built
+//!   on `normal` keeps its sign through contact.
+//! * Degenerate configurations (zero-length links, an obstacle point on the axis, crossing
+//!   or parallel segments) give finite, deterministic results, documented on
+//!   [`closest_points_segment_segment`] and [`Proximity`]; never NaN.
 
+mod capsule_primitive;
+mod link;
+mod proximity;
 mod segment_point;
 mod segment_segment;
 
+pub use capsule_primitive::{
+    distance_capsule_ball, distance_capsule_capsule, distance_capsule_point,
+    distance_capsule_polyline, distance_capsule_segment,
+};
+pub use link::LinkCapsule;
+pub use proximity::Proximity;
 pub use segment_point::{closest_points_segment_point, distance_segment_point};
 pub use segment_segment::{
     closest_points_segment_segment, distance_segment_segment, SegmentSegmentClosest,
