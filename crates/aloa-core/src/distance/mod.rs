@@ -12,7 +12,10 @@
 //!
 //! | item | what it does |
 //! |---|---|
+//! | [`Scene`], [`Obstacle`], [`ObstacleShape`] | the obstacles; [`Scene::paper_window`], [`Scene::paper_point`]; [`Scene::set_pose`] moves one without allocating |
+//! | [`Obstacle::distance_to_link`] | one link against one obstacle |
 //! | [`distance_capsule_point`], [`distance_capsule_ball`], [`distance_capsule_segment`], [`distance_capsule_capsule`], [`distance_capsule_polyline`] | closed-form link queries |
+//! | [`distance_capsule_cuboid`] | link against a box (GJK / EPA) |
 //! | [`closest_points_segment_point`], [`closest_points_segment_segment`], [`distance_segment_point`], [`distance_segment_segment`] | the underlying closed forms |
 //!
 //! ## Conventions
@@ -24,19 +27,37 @@
 //! * Degenerate configurations (zero-length links, an obstacle point on the axis, crossing
 //!   or parallel segments) give finite, deterministic results, documented on
 //!   [`closest_points_segment_segment`] and [`Proximity`]; never NaN.
+//!
+//! ## nalgebra outside, parry (glam) inside
+//!
+//! The public API uses nalgebra (`Point3<f64>`, `Vector3<f64>`, `Isometry3<f64>`), like the
+//! rest of the crate. parry 0.31 computes with glam (`DVec3`, `DPose3`); obstacles keep
+//! parry's shapes (`Ball`, `Segment`, `Capsule`, `Cuboid`, `ConvexPolyhedron`) and their
+//! pose in glam form, and values are converted where a parry query is called (GJK/EPA for
+//! boxes and hulls). The closed forms are our own, in nalgebra: they need signed distances,
+//! a defined normal in every degenerate case and a continuous rule for parallel segments.
 
+mod capsule_convex;
 mod capsule_primitive;
+mod convert;
+mod error;
 mod link;
+mod obstacle;
 mod proximity;
+mod scene;
 mod segment_point;
 mod segment_segment;
 
+pub use capsule_convex::{distance_capsule_cuboid, ConvexScratch};
 pub use capsule_primitive::{
     distance_capsule_ball, distance_capsule_capsule, distance_capsule_point,
     distance_capsule_polyline, distance_capsule_segment,
 };
+pub use error::SceneError;
 pub use link::LinkCapsule;
+pub use obstacle::{Obstacle, ObstacleShape};
 pub use proximity::Proximity;
+pub use scene::{Scene, PAPER_POINT, PAPER_WINDOW_VERTICES};
 pub use segment_point::{closest_points_segment_point, distance_segment_point};
 pub use segment_segment::{
     closest_points_segment_segment, distance_segment_segment, SegmentSegmentClosest,

@@ -1,0 +1,67 @@
+//! Set-up errors of the distance module: bad obstacle data, bad link data, sizes that do not
+//! match the workspace.
+//!
+//! These are returned by constructors and by the cheap input checks of
+//! [`DistanceData::compute`](super::DistanceData::compute) and
+//! [`Scene::set_pose`](super::Scene::set_pose); none of them allocates, so they are safe to
+//! return from the control loop.
+
+/// What went wrong while building or updating a [`Scene`](super::Scene), or while feeding
+/// links to a [`DistanceData`](super::DistanceData).
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum SceneError {
+    /// A coordinate, radius, half extent or pose component of an obstacle is NaN or
+    /// infinite.
+    #[error("obstacle {what} is not finite")]
+    NonFinite {
+        /// Which quantity (`"vertex"`, `"radius"`, `"pose"`, ...).
+        what: &'static str,
+    },
+    /// A radius or half extent is negative.
+    #[error("obstacle {what} = {value} must be >= 0")]
+    Negative {
+        /// Which quantity (`"radius"`, `"half extent"`).
+        what: &'static str,
+        /// The offending value.
+        value: f64,
+    },
+    /// A window needs at least two vertices (two give a single edge).
+    #[error("window needs at least 2 vertices, got {got}")]
+    TooFewVertices {
+        /// Number of vertices given.
+        got: usize,
+    },
+    /// A convex hull needs at least one point.
+    #[error("convex hull needs at least one point")]
+    EmptyHull,
+    /// A new pose for obstacle `obstacle` has a NaN or infinite component.
+    #[error("obstacle {obstacle}: pose is not finite")]
+    NonFinitePose {
+        /// Index of the obstacle in the scene.
+        obstacle: usize,
+    },
+    /// An obstacle index is out of range.
+    #[error("obstacle index {index} out of range for a scene of {len} obstacles")]
+    IndexOutOfRange {
+        /// The index asked for.
+        index: usize,
+        /// Number of obstacles in the scene.
+        len: usize,
+    },
+    /// A link capsule has a non-finite end point or radius, or a negative radius.
+    #[error("link {link}: end points must be finite and radius finite and >= 0")]
+    InvalidLink {
+        /// Index of the link in the slice passed in.
+        link: usize,
+    },
+    /// The number of links or obstacles differs from the one the workspace was sized for.
+    #[error("{what}: workspace sized for {expected}, got {got}")]
+    SizeMismatch {
+        /// `"links"` or `"obstacles"`.
+        what: &'static str,
+        /// The size the workspace was built for.
+        expected: usize,
+        /// The size passed in.
+        got: usize,
+    },
+}

@@ -1,0 +1,96 @@
+//! The scene: the list of obstacles, and the paper's two scenes (SPEC §4).
+
+use nalgebra::{Isometry3, Point3};
+
+use super::error::SceneError;
+use super::obstacle::{pose_is_finite, Obstacle};
+
+/// Corners of the paper's window-shaped obstacle, in order (world coordinates, m).
+pub const PAPER_WINDOW_VERTICES: [[f64; 3]; 4] = [
+    [0.35, 0.09, 1.42],
+    [0.35, 0.09, 0.58],
+    [-0.65, 0.09, 0.58],
+    [-0.65, 0.09, 1.42],
+];
+
+/// The paper's point obstacle (world coordinates, m).
+pub const PAPER_POINT: [f64; 3] = [-0.35, -0.08, 0.32];
+
+/// The obstacles around the robot. Immutable in size after construction; obstacles can be
+/// moved between control steps with [`Scene::set_pose`], which never allocates.
+#[derive(Debug, Clone, Default)]
+pub struct Scene {
+    obstacles: Vec<Obstacle>,
+}
+
+impl Scene {
+    /// A scene of the given obstacles (each already validated by its constructor).
+    pub fn new(obstacles: Vec<Obstacle>) -> Self {
+        Self { obstacles }
+    }
+
+    /// The paper's window-shaped obstacle: one closed frame of four edges in the plane
+    /// `y = 0.09` (SPEC §4).
+    pub fn paper_window() -> Self {
+        let vertices = PAPER_WINDOW_VERTICES
+            .iter()
+            .map(|&v| Point3::from(v))
+            .collect();
+        Self::new(vec![
+            Obstacle::window(vertices).expect("paper window is valid")
+        ])
+    }
+
+    /// The paper's point obstacle at (-0.35, -0.08, 0.32) m (SPEC §4).
+    pub fn paper_point() -> Self {
+        Self::new(vec![
+            Obstacle::point(Point3::from(PAPER_POINT)).expect("paper point is valid")
+        ])
+    }
+
+    /// Number of obstacles.
+    pub fn len(&self) -> usize {
+        self.obstacles.len()
+    }
+
+    /// `true` if there is no obstacle.
+    pub fn is_empty(&self) -> bool {
+        self.obstacles.is_empty()
+    }
+
+    /// All obstacles, in index order (the `obstacle` index of a [`Pair`](super::Pair)).
+    pub fn obstacles(&self) -> &[Obstacle] {
+        &self.obstacles
+    }
+
+    /// Obstacle `i`, if it exists.
+    pub fn get(&self, i: usize) -> Option<&Obstacle> {
+        self.obstacles.get(i)
+    }
+
+    /// Moves obstacle `i` to `pose` (the pose of its own frame in the world).
+    ///
+    /// # Arguments
+    /// * `i` — obstacle index.
+    /// * `pose` — the new pose; must be finite.
+    ///
+    /// # Returns
+    /// `Ok(())`, or [`SceneError::IndexOutOfRange`] / [`SceneError::NonFinitePose`], in which
+    /// case the scene is unchanged.
+    ///
+    /// # Performance
+    /// Rewrites the obstacle's cached world-space data in place (one transform per window
+    /// vertex); never allocates.
+    pub fn set_pose(&mut self, i: usize, pose: Isometry3<f64>) -> Result<(), SceneError> {
+        let len = self.obstacles.len();
+        let obstacle = self
+            .obstacles
+            .get_mut(i)
+            .ok_or(SceneError::IndexOutOfRange { index: i, len })?;
+        if !pose_is_finite(&pose) {
+            return Err(SceneError::NonFinitePose { obstacle: i });
+        }
+        obstacle.set_pose_unchecked(pose);
+        Ok(())
+    }
+}
