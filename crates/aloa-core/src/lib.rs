@@ -23,6 +23,7 @@ pub mod error;
 pub mod kinematics;
 pub mod robot;
 
+pub use distance::{DistanceData, LinkCapsule, Obstacle, ObstacleShape, Pair, Scene, SceneError};
 pub use error::{AloaError, UrdfError};
 pub use kinematics::KinematicsData;
 pub use robot::Robot;

@@ -13,6 +13,7 @@
 //! | item | what it does |
 //! |---|---|
 //! | [`Scene`], [`Obstacle`], [`ObstacleShape`] | the obstacles; [`Scene::paper_window`], [`Scene::paper_point`]; [`Scene::set_pose`] moves one without allocating |
+//! | [`DistanceData::compute`] | all pairs of a control step; [`DistanceData::pairs`], [`DistanceData::min_distance`], [`DistanceData::min_pair`] |
 //! | [`Obstacle::distance_to_link`] | one link against one obstacle |
 //! | [`distance_capsule_point`], [`distance_capsule_ball`], [`distance_capsule_segment`], [`distance_capsule_capsule`], [`distance_capsule_polyline`] | closed-form link queries |
 //! | [`distance_capsule_cuboid`] | link against a box (GJK / EPA) |
@@ -40,6 +41,7 @@
 mod capsule_convex;
 mod capsule_primitive;
 mod convert;
+mod data;
 mod error;
 mod link;
 mod obstacle;
@@ -53,6 +55,7 @@ pub use capsule_primitive::{
     distance_capsule_ball, distance_capsule_capsule, distance_capsule_point,
     distance_capsule_polyline, distance_capsule_segment,
 };
+pub use data::{DistanceData, Pair};
 pub use error::SceneError;
 pub use link::LinkCapsule;
 pub use obstacle::{Obstacle, ObstacleShape};

@@ -1,0 +1,205 @@
+//! The distance workspace: all link–obstacle pairs of one control step, in buffers sized once.
+
+use nalgebra::{Point3, Vector3};
+
+use super::capsule_convex::ConvexScratch;
+use super::error::SceneError;
+use super::link::LinkCapsule;
+use super::proximity::Proximity;
+use super::scene::Scene;
+use super::segment_point::distance_segment_point;
+
+/// The distance between one link and one obstacle, with the witnesses the obstacle
+/// inequality (eq. 4/5) is built from.
+///
+/// Invariant: `link_point - obstacle_point == distance * normal` (up to rounding), also when
+/// penetrating; see [`Proximity`] for the sign conventions.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pair {
+    /// Index of the link in the slice passed to [`DistanceData::compute`].
+    pub link: usize,
+    /// Index of the obstacle in the [`Scene`].
+    pub obstacle: usize,
+    /// Signed distance (m), negative when the link penetrates the obstacle.
+    pub distance: f64,
+    /// Critical point `C` on the link's surface.
+    pub link_point: Point3<f64>,
+    /// Closest point `O` on the obstacle's surface.
+    pub obstacle_point: Point3<f64>,
+    /// Unit normal from `O` towards `C` (the way out when penetrating).
+    pub normal: Vector3<f64>,
+}
+
+impl Pair {
+    #[inline]
+    fn new(link: usize, obstacle: usize, p: Proximity) -> Self {
+        Self {
+            link,
+            obstacle,
+            distance: p.distance,
+            link_point: p.link_point,
+            obstacle_point: p.obstacle_point,
+            normal: p.normal,
+        }
+    }
+}
+
+/// Workspace for the link–obstacle distances of a fixed number of links and obstacles.
+///
+/// [`compute`](Self::compute) evaluates every (link, obstacle) pair — one pair per
+/// combination; for a window, its nearest edge — and keeps:
+/// * [`pairs`](Self::pairs): the pairs with `distance < cutoff` (the *active* pairs of
+///   SPEC §1 when `cutoff = d_outer`), link-major, then by obstacle;
+/// * [`min_distance`](Self::min_distance) / [`min_pair`](Self::min_pair): the true minimum
+///   over *all* pairs, active or not (the recorded `d_m`).
+///
+/// Closed-form obstacles (point, segment, window, sphere, capsule) are always computed
+/// exactly: they cost nanoseconds. Box and hull pairs (GJK) whose bounding-sphere lower
+/// bound already reaches `cutoff` are deferred, and computed afterwards only if that bound
+/// is below the minimum found so far, so the minimum stays exact.
+///
+/// # Performance
+/// No allocation after [`new`](Self::new). PA10's four links against the window (16
+/// segment–segment closed forms): a few hundred ns.
+#[derive(Debug)]
+pub struct DistanceData {
+    n_links: usize,
+    n_obstacles: usize,
+    pairs: Vec<Pair>,
+    /// Culled GJK pairs: (link, obstacle, lower bound on the distance).
+    deferred: Vec<(usize, usize, f64)>,
+    min: Option<Pair>,
+    scratch: ConvexScratch,
+}
+
+impl DistanceData {
+    /// A workspace for `n_links` links against the obstacles of `scene`.
+    ///
+    /// # Arguments
+    /// * `n_links` — number of link capsules that [`compute`](Self::compute) will receive.
+    /// * `scene` — the scene; only its number of obstacles is kept, plus one warm-up
+    ///   penetration query per box or hull so EPA's buffers are sized before the loop.
+    ///
+    /// # Returns
+    /// The workspace, with room for `n_links × scene.len()` pairs.
+    pub fn new(n_links: usize, scene: &Scene) -> Self {
+        let n = n_links * scene.len();
+        let mut scratch = ConvexScratch::new();
+        for obstacle in scene.obstacles() {
+            obstacle.warm_up(&mut scratch);
+        }
+        Self {
+            n_links,
+            n_obstacles: scene.len(),
+            pairs: Vec::with_capacity(n),
+            deferred: Vec::with_capacity(n),
+            min: None,
+            scratch,
+        }
+    }
+
+    /// Number of links the workspace was sized for.
+    pub fn n_links(&self) -> usize {
+        self.n_links
+    }
+
+    /// Number of obstacles the workspace was sized for.
+    pub fn n_obstacles(&self) -> usize {
+        self.n_obstacles
+    }
+
+    /// Computes all link–obstacle distances for the current link capsules.
+    ///
+    /// # Arguments
+    /// * `scene` — the obstacles at their current poses; must have as many obstacles as the
+    ///   scene the workspace was built for.
+    /// * `links` — one capsule per link, world coordinates; `links.len()` must be `n_links`.
+    /// * `cutoff` — pairs with `distance < cutoff` are listed in [`pairs`](Self::pairs);
+    ///   `f64::INFINITY` lists every pair.
+    ///
+    /// # Returns
+    /// `Ok(())`, or a [`SceneError`] (size mismatch, non-finite link or negative radius);
+    /// on error the pair list is empty and no minimum is set.
+    ///
+    /// # Performance
+    /// No allocation (the checks included). Cost: one closed form per pair and window edge,
+    /// GJK for boxes and hulls that are not culled.
+    pub fn compute(
+        &mut self,
+        scene: &Scene,
+        links: &[LinkCapsule],
+        cutoff: f64,
+    ) -> Result<(), SceneError> {
+        self.pairs.clear();
+        self.deferred.clear();
+        self.min = None;
+        if links.len() != self.n_links {
+            return Err(SceneError::SizeMismatch {
+                what: "links",
+                expected: self.n_links,
+                got: links.len(),
+            });
+        }
+        if scene.len() != self.n_obstacles {
+            return Err(SceneError::SizeMismatch {
+                what: "obstacles",
+                expected: self.n_obstacles,
+                got: scene.len(),
+            });
+        }
+        if let Some(link) = links.iter().position(|l| !l.is_valid()) {
+            return Err(SceneError::InvalidLink { link });
+        }
+
+        let mut min: Option<Pair> = None;
+        for (li, link) in links.iter().enumerate() {
+            for (oi, obstacle) in scene.obstacles().iter().enumerate() {
+                if obstacle.uses_gjk() {
+                    let (c, r) = obstacle.bounding_sphere();
+                    let lower = distance_segment_point(&link.a, &link.b, &c) - r - link.radius;
+                    if lower >= cutoff {
+                        self.deferred.push((li, oi, lower));
+                        continue;
+                    }
+                }
+                let pair = Pair::new(li, oi, obstacle.distance_to_link(link, &mut self.scratch));
+                if pair.distance < cutoff {
+                    self.pairs.push(pair);
+                }
+                if min.is_none_or(|m| pair.distance < m.distance) {
+                    min = Some(pair);
+                }
+            }
+        }
+        // A deferred pair matters for the minimum only if its bound undercuts it.
+        for &(li, oi, lower) in &self.deferred {
+            if min.is_none_or(|m| lower < m.distance) {
+                let p = scene.obstacles()[oi].distance_to_link(&links[li], &mut self.scratch);
+                let pair = Pair::new(li, oi, p);
+                if min.is_none_or(|m| pair.distance < m.distance) {
+                    min = Some(pair);
+                }
+            }
+        }
+        self.min = min;
+        Ok(())
+    }
+
+    /// The pairs with `distance < cutoff` from the last [`compute`](Self::compute),
+    /// link-major then by obstacle; at most one per (link, obstacle).
+    pub fn pairs(&self) -> &[Pair] {
+        &self.pairs
+    }
+
+    /// The minimum signed distance over all pairs, including those beyond the cutoff;
+    /// `f64::INFINITY` when there is no pair (no link or no obstacle) or before the first
+    /// successful [`compute`](Self::compute).
+    pub fn min_distance(&self) -> f64 {
+        self.min.map_or(f64::INFINITY, |p| p.distance)
+    }
+
+    /// The pair achieving [`min_distance`](Self::min_distance) (the first one on ties).
+    pub fn min_pair(&self) -> Option<&Pair> {
+        self.min.as_ref()
+    }
+}
