@@ -2,7 +2,6 @@
 
 use nalgebra::{Point3, Vector3};
 
-use super::capsule_convex::ConvexScratch;
 use super::error::SceneError;
 use super::link::LinkCapsule;
 use super::proximity::Proximity;
@@ -69,7 +68,6 @@ pub struct DistanceData {
     /// Culled GJK pairs: (link, obstacle, lower bound on the distance).
     deferred: Vec<(usize, usize, f64)>,
     min: Option<Pair>,
-    scratch: ConvexScratch,
 }
 
 impl DistanceData {
@@ -77,24 +75,18 @@ impl DistanceData {
     ///
     /// # Arguments
     /// * `n_links` — number of link capsules that [`compute`](Self::compute) will receive.
-    /// * `scene` — the scene; only its number of obstacles is kept, plus one warm-up
-    ///   penetration query per box or hull so EPA's buffers are sized before the loop.
+    /// * `scene` — the scene; only its number of obstacles is kept.
     ///
     /// # Returns
     /// The workspace, with room for `n_links × scene.len()` pairs.
     pub fn new(n_links: usize, scene: &Scene) -> Self {
         let n = n_links * scene.len();
-        let mut scratch = ConvexScratch::new();
-        for obstacle in scene.obstacles() {
-            obstacle.warm_up(&mut scratch);
-        }
         Self {
             n_links,
             n_obstacles: scene.len(),
             pairs: Vec::with_capacity(n),
             deferred: Vec::with_capacity(n),
             min: None,
-            scratch,
         }
     }
 
@@ -162,7 +154,7 @@ impl DistanceData {
                         continue;
                     }
                 }
-                let pair = Pair::new(li, oi, obstacle.distance_to_link(link, &mut self.scratch));
+                let pair = Pair::new(li, oi, obstacle.distance_to_link(link));
                 if pair.distance < cutoff {
                     self.pairs.push(pair);
                 }
@@ -174,7 +166,7 @@ impl DistanceData {
         // A deferred pair matters for the minimum only if its bound undercuts it.
         for &(li, oi, lower) in &self.deferred {
             if min.is_none_or(|m| lower < m.distance) {
-                let p = scene.obstacles()[oi].distance_to_link(&links[li], &mut self.scratch);
+                let p = scene.obstacles()[oi].distance_to_link(&links[li]);
                 let pair = Pair::new(li, oi, p);
                 if min.is_none_or(|m| pair.distance < m.distance) {
                     min = Some(pair);

@@ -16,7 +16,7 @@
 //! | [`DistanceData::compute`] | all pairs of a control step; [`DistanceData::pairs`], [`DistanceData::min_distance`], [`DistanceData::min_pair`] |
 //! | [`Obstacle::distance_to_link`] | one link against one obstacle |
 //! | [`distance_capsule_point`], [`distance_capsule_ball`], [`distance_capsule_segment`], [`distance_capsule_capsule`], [`distance_capsule_polyline`] | closed-form link queries |
-//! | [`distance_capsule_cuboid`] | link against a box (GJK / EPA) |
+//! | [`distance_capsule_cuboid`] | link against a box (GJK; separating axes when penetrating) |
 //! | [`closest_points_segment_point`], [`closest_points_segment_segment`], [`distance_segment_point`], [`distance_segment_segment`] | the underlying closed forms |
 //!
 //! ## Conventions
@@ -34,8 +34,8 @@
 //! The public API uses nalgebra (`Point3<f64>`, `Vector3<f64>`, `Isometry3<f64>`), like the
 //! rest of the crate. parry 0.31 computes with glam (`DVec3`, `DPose3`); obstacles keep
 //! parry's shapes (`Ball`, `Segment`, `Capsule`, `Cuboid`, `ConvexPolyhedron`) and their
-//! pose in glam form, and values are converted where a parry query is called (GJK/EPA for
-//! boxes and hulls). The closed forms are our own, in nalgebra: they need signed distances,
+//! pose in glam form, and values are converted where a parry query is called (GJK for boxes
+//! and hulls). The closed forms are our own, in nalgebra: they need signed distances,
 //! a defined normal in every degenerate case and a continuous rule for parallel segments.
 
 mod capsule_convex;
@@ -50,7 +50,7 @@ mod scene;
 mod segment_point;
 mod segment_segment;
 
-pub use capsule_convex::{distance_capsule_cuboid, ConvexScratch};
+pub use capsule_convex::distance_capsule_cuboid;
 pub use capsule_primitive::{
     distance_capsule_ball, distance_capsule_capsule, distance_capsule_point,
     distance_capsule_polyline, distance_capsule_segment,

@@ -1,16 +1,18 @@
 //! Obstacles: a shape in its own frame plus a pose, with the world-space data the queries
 //! need cached in buffers sized at construction, so moving an obstacle never allocates.
 
-use nalgebra::{Isometry3, Point3, Vector3};
+use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
 use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::shape::{Ball, Capsule, ConvexPolyhedron, Cuboid, Segment, SupportMap};
 
-use super::capsule_convex::{distance_capsule_support_map, ConvexScratch};
+use super::capsule_convex::{box_axes, distance_capsule_polytope, SatAxes};
 use super::capsule_primitive::{
     distance_capsule_ball, distance_capsule_capsule, distance_capsule_point,
     distance_capsule_polyline, distance_capsule_segment,
 };
-use super::convert::{point_from_glam, point_to_glam, pose_to_glam, vector_to_glam};
+use super::convert::{
+    point_from_glam, point_to_glam, pose_to_glam, vector_from_glam, vector_to_glam,
+};
 use super::error::SceneError;
 use super::link::LinkCapsule;
 use super::proximity::Proximity;
@@ -54,9 +56,9 @@ pub enum ObstacleShape {
         /// Radius, `>= 0`.
         radius: f64,
     },
-    /// The convex hull of a non-empty set of points. Point sets that span no volume (fewer
-    /// than four points, or all coplanar) are still accepted: the hull is then flat or a
-    /// segment or a point, queried through the same support map.
+    /// The convex hull of a non-empty set of points. Point sets that span no volume are
+    /// accepted too: their hull is a flat polygon, a segment or a point, and is queried as
+    /// such.
     ConvexHull {
         /// The points whose hull is the obstacle.
         points: Vec<Point3<f64>>,
@@ -67,6 +69,7 @@ pub enum ObstacleShape {
 #[derive(Debug, Clone)]
 enum Geometry {
     Point {
+        local: Point3<f64>,
         world: Point3<f64>,
     },
     Segment {
@@ -86,19 +89,55 @@ enum Geometry {
         local: Capsule,
         world: [Point3<f64>; 2],
     },
-    Box {
-        cuboid: Cuboid,
-    },
-    Hull {
-        hull: Hull,
-    },
+    /// Box and hulls with volume or flat: GJK outside, separating axes inside.
+    Polytope(Box<Polytope>),
 }
 
 #[derive(Debug, Clone)]
-enum Hull {
+struct Polytope {
+    shape: PolytopeShape,
+    /// Candidate separating axes in the obstacle's frame (face normals, edge directions)
+    /// and their world-frame copies, rewritten in place on a pose change.
+    local_faces: Vec<Vector3<f64>>,
+    local_edges: Vec<Vector3<f64>>,
+    world_faces: Vec<Vector3<f64>>,
+    world_edges: Vec<Vector3<f64>>,
+}
+
+#[derive(Debug, Clone)]
+enum PolytopeShape {
+    Cuboid(Cuboid),
     Polyhedron(ConvexPolyhedron),
-    /// Points spanning no volume: no polyhedron exists, but the support map is the same.
+    /// Coplanar hull points: no polyhedron exists, but the support map is the same.
     Flat(PointCloud),
+}
+
+impl Polytope {
+    fn new(shape: PolytopeShape, faces: Vec<Vector3<f64>>, edges: Vec<Vector3<f64>>) -> Self {
+        Self {
+            shape,
+            world_faces: faces.clone(),
+            world_edges: edges.clone(),
+            local_faces: faces,
+            local_edges: edges,
+        }
+    }
+
+    fn update_world(&mut self, pose: &Isometry3<f64>) {
+        for (w, l) in self.world_faces.iter_mut().zip(&self.local_faces) {
+            *w = pose.rotation * l;
+        }
+        for (w, l) in self.world_edges.iter_mut().zip(&self.local_edges) {
+            *w = pose.rotation * l;
+        }
+    }
+
+    fn axes(&self) -> SatAxes<'_> {
+        SatAxes {
+            faces: &self.world_faces,
+            edges: &self.world_edges,
+        }
+    }
 }
 
 #[derive(Debug, Clone)]
@@ -109,6 +148,86 @@ impl SupportMap for PointCloud {
     fn local_support_point(&self, dir: Vector) -> Vector {
         parry3d_f64::utils::point_cloud_support_point(dir, &self.0)
     }
+}
+
+/// The geometry of the hull of `points` (non-empty, finite), by the dimension they span:
+/// a point, a segment between the extreme points, a flat polygon, or a polyhedron.
+fn hull_geometry(points: &[Point3<f64>]) -> Geometry {
+    let p0 = points[0];
+    let far = points
+        .iter()
+        .max_by(|a, b| {
+            (*a - p0)
+                .norm_squared()
+                .total_cmp(&(*b - p0).norm_squared())
+        })
+        .copied()
+        .unwrap_or(p0);
+    let u = far - p0;
+    let scale = u.norm();
+    if scale <= 1e-12 {
+        return Geometry::Point {
+            local: p0,
+            world: p0,
+        };
+    }
+    let u = u / scale;
+    let off_line = points
+        .iter()
+        .map(|p| (p - p0).cross(&u))
+        .max_by(|a, b| a.norm_squared().total_cmp(&b.norm_squared()))
+        .unwrap_or_else(Vector3::zeros);
+    if off_line.norm() <= 1e-12 * scale.max(1.0) {
+        // Collinear: the segment between the extreme projections on the line.
+        let (lo, hi) = points
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                let t = (p - p0).dot(&u);
+                (lo.min(t), hi.max(t))
+            });
+        let (a, b) = (p0 + u * lo, p0 + u * hi);
+        return Geometry::Segment {
+            local: Segment::new(point_to_glam(&a), point_to_glam(&b)),
+            world: [a, b],
+        };
+    }
+    let glam: Vec<Vector> = points.iter().map(point_to_glam).collect();
+    if let Some(poly) = ConvexPolyhedron::from_convex_hull(&glam) {
+        let faces = poly
+            .faces()
+            .iter()
+            .map(|f| vector_from_glam(f.normal))
+            .collect();
+        let edges = poly
+            .edges()
+            .iter()
+            .map(|e| vector_from_glam(e.dir))
+            .collect();
+        return Geometry::Polytope(Box::new(Polytope::new(
+            PolytopeShape::Polyhedron(poly),
+            faces,
+            edges,
+        )));
+    }
+    // Flat (or too thin for a polyhedron): the polygon's edges are among the pairwise
+    // differences, so those and their in-plane normals cover its separating axes.
+    let m = u.cross(&off_line).normalize();
+    let mut faces = vec![m];
+    let mut edges = Vec::new();
+    for (i, p) in points.iter().enumerate() {
+        for q in &points[i + 1..] {
+            let e = q - p;
+            if e.norm_squared() > 0.0 {
+                faces.push(m.cross(&e));
+                edges.push(e);
+            }
+        }
+    }
+    Geometry::Polytope(Box::new(Polytope::new(
+        PolytopeShape::Flat(PointCloud(glam)),
+        faces,
+        edges,
+    )))
 }
 
 /// One obstacle of a [`Scene`](super::Scene): its shape, its pose in the world, and cached
@@ -177,7 +296,13 @@ impl Obstacle {
         let (geometry, (bound_local, bound_radius)) = match &shape {
             ObstacleShape::Point(p) => {
                 finite_point(p, "point")?;
-                (Geometry::Point { world: *p }, (*p, 0.0))
+                (
+                    Geometry::Point {
+                        local: *p,
+                        world: *p,
+                    },
+                    (*p, 0.0),
+                )
             }
             ObstacleShape::Segment { a, b } => {
                 finite_point(a, "segment end")?;
@@ -221,10 +346,10 @@ impl Obstacle {
                 for h in half_extents.iter() {
                     valid_radius(*h, "box half extent")?;
                 }
+                let axes = box_axes(&UnitQuaternion::identity()).to_vec();
+                let cuboid = PolytopeShape::Cuboid(Cuboid::new(vector_to_glam(half_extents)));
                 (
-                    Geometry::Box {
-                        cuboid: Cuboid::new(vector_to_glam(half_extents)),
-                    },
+                    Geometry::Polytope(Box::new(Polytope::new(cuboid, axes.clone(), axes))),
                     (Point3::origin(), half_extents.norm()),
                 )
             }
@@ -248,12 +373,7 @@ impl Obstacle {
                 for p in points {
                     finite_point(p, "hull point")?;
                 }
-                let glam: Vec<Vector> = points.iter().map(point_to_glam).collect();
-                let hull = match ConvexPolyhedron::from_convex_hull(&glam) {
-                    Some(poly) => Hull::Polyhedron(poly),
-                    None => Hull::Flat(PointCloud(glam)),
-                };
-                (Geometry::Hull { hull }, bounding_sphere(points))
+                (hull_geometry(points), bounding_sphere(points))
             }
         };
         let mut obstacle = Self {
@@ -335,7 +455,7 @@ impl Obstacle {
 
     /// `true` for shapes queried by GJK (box, hull), whose distance is worth culling.
     pub(crate) fn uses_gjk(&self) -> bool {
-        matches!(self.geometry, Geometry::Box { .. } | Geometry::Hull { .. })
+        matches!(self.geometry, Geometry::Polytope(_))
     }
 
     /// Moves the obstacle; the caller has checked that `pose` is finite.
@@ -350,7 +470,7 @@ impl Obstacle {
         let pose = &self.pose;
         self.bound_world = pose * self.bound_local;
         match (&mut self.geometry, &self.shape) {
-            (Geometry::Point { world }, ObstacleShape::Point(p)) => *world = pose * p,
+            (Geometry::Point { local, world }, _) => *world = pose * *local,
             (Geometry::Segment { local, world }, _) => {
                 *world = [
                     pose * point_from_glam(local.a),
@@ -369,8 +489,8 @@ impl Obstacle {
                     pose * point_from_glam(local.segment.b),
                 ];
             }
-            // Box and hull are queried in their own frame through `parry_pose`.
-            _ => {}
+            (Geometry::Polytope(poly), _) => poly.update_world(pose),
+            (Geometry::Window { .. }, _) => unreachable!("a window's shape is a window"),
         }
     }
 
@@ -378,66 +498,38 @@ impl Obstacle {
     ///
     /// # Arguments
     /// * `link` — the link capsule, world coordinates.
-    /// * `scratch` — GJK/EPA buffers, used by boxes and hulls only.
     ///
     /// # Returns
-    /// The [`Proximity`]: closed forms for point, segment, window, sphere and capsule; GJK
-    /// (EPA on penetration) for box and hull.
+    /// The [`Proximity`]: closed forms for point, segment, window, sphere and capsule; GJK,
+    /// and a separating-axis search when penetrating, for box and hull (see
+    /// [`distance_capsule_cuboid`](super::distance_capsule_cuboid)).
     ///
     /// # Performance
     /// Closed forms: 5–20 ns per segment pair (one per window edge). GJK: a few hundred ns.
-    /// Never allocates, except possibly EPA's first penetration (see [`ConvexScratch`]).
-    pub fn distance_to_link(&self, link: &LinkCapsule, scratch: &mut ConvexScratch) -> Proximity {
+    /// Never allocates.
+    pub fn distance_to_link(&self, link: &LinkCapsule) -> Proximity {
         match &self.geometry {
-            Geometry::Point { world } => distance_capsule_point(link, world),
+            Geometry::Point { world, .. } => distance_capsule_point(link, world),
             Geometry::Segment { world, .. } => distance_capsule_segment(link, &world[0], &world[1]),
             Geometry::Window { world } => distance_capsule_polyline(link, world, true),
             Geometry::Sphere { ball, center } => distance_capsule_ball(link, center, ball.radius),
             Geometry::Capsule { local, world } => {
                 distance_capsule_capsule(link, &world[0], &world[1], local.radius)
             }
-            Geometry::Box { cuboid } => distance_capsule_support_map(
-                link,
-                cuboid,
-                &self.parry_pose,
-                &self.bound_world,
-                scratch,
-            ),
-            Geometry::Hull {
-                hull: Hull::Polyhedron(poly),
-            } => distance_capsule_support_map(
-                link,
-                poly,
-                &self.parry_pose,
-                &self.bound_world,
-                scratch,
-            ),
-            Geometry::Hull {
-                hull: Hull::Flat(cloud),
-            } => distance_capsule_support_map(
-                link,
-                cloud,
-                &self.parry_pose,
-                &self.bound_world,
-                scratch,
-            ),
-        }
-    }
-
-    /// Runs one penetrating query so that EPA's buffers are warm (box and hull only).
-    pub(crate) fn warm_up(&self, scratch: &mut ConvexScratch) {
-        use super::capsule_convex::warm_up;
-        match &self.geometry {
-            Geometry::Box { cuboid } => {
-                warm_up(cuboid, &self.parry_pose, &self.bound_world, scratch)
+            Geometry::Polytope(poly) => {
+                let (pose, center, axes) = (&self.parry_pose, &self.bound_world, poly.axes());
+                match &poly.shape {
+                    PolytopeShape::Cuboid(s) => {
+                        distance_capsule_polytope(link, s, pose, center, axes)
+                    }
+                    PolytopeShape::Polyhedron(s) => {
+                        distance_capsule_polytope(link, s, pose, center, axes)
+                    }
+                    PolytopeShape::Flat(s) => {
+                        distance_capsule_polytope(link, s, pose, center, axes)
+                    }
+                }
             }
-            Geometry::Hull {
-                hull: Hull::Polyhedron(p),
-            } => warm_up(p, &self.parry_pose, &self.bound_world, scratch),
-            Geometry::Hull {
-                hull: Hull::Flat(c),
-            } => warm_up(c, &self.parry_pose, &self.bound_world, scratch),
-            _ => {}
         }
     }
 }
