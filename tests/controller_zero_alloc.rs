@@ -23,6 +23,7 @@ fn step_allocates_nothing_after_construction() {
         let dt = 0.01;
         let mut statuses = [0usize; 2];
         let mut active_seen = 0;
+        let mut bad = vec![0.0; 8];
         let count = allocations_during(|| {
             for k in 0..1000 {
                 let p = path.evaluate(k as f64 * dt, &start);
@@ -37,12 +38,13 @@ fn step_allocates_nothing_after_construction() {
             }
             // The fallbacks: NaN input (braking) and an infeasible demand (relaxed QP).
             let z = Vector3::zeros();
-            let mut bad = q.clone();
+            bad.copy_from_slice(&q);
             bad[0] = f64::NAN;
             assert_eq!(ctrl.step(&bad, &dq, &start.coords, &z, &z).unwrap().status, StepStatus::InvalidInput);
             let tip = ctrl.kinematics().tip_position().coords;
             let out = ctrl.step(&q, &dq, &tip, &z, &Vector3::new(5.0, 0.0, 0.0)).unwrap();
-            assert!(!out.status.is_solved());
+            // MAN has no bounds, so only ALOA must fall back here.
+            assert!(sc.scheme == aloa::Scheme::Man || !out.status.is_solved());
         });
         assert_eq!(count, 0, "{name}: {count} allocations in 1000 steps");
         if sc.scheme == aloa::Scheme::Aloa {

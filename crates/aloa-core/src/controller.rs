@@ -171,6 +171,7 @@ pub struct Controller {
     solver: QpSolver,
     relaxed: QpProblem,
     relaxed_solver: QpSolver,
+    relaxed_row: Vec<f64>,
     jacobian: Matrix3xX<f64>,
     point_jacobian: Matrix3xX<f64>,
     row: Vec<f64>,
@@ -189,7 +190,7 @@ impl Controller {
         let n = robot.dof();
         let max_rows = links.len() * scene.len();
         let solver = QpSolver::new(settings.solver, n, 3, max_rows, settings.pc)?;
-        let relaxed_solver = QpSolver::new(settings.solver, n, 0, max_rows, settings.pc)?;
+        let relaxed_solver = QpSolver::new(settings.solver, n + 3, 3, max_rows, settings.pc)?;
         let mut qp = QpProblem::new(n, 3, max_rows);
         qp.Q.fill_with_identity(); // eq. 14: Q = I, p = 0
         qp.p.fill(0.0);
@@ -203,7 +204,8 @@ impl Controller {
             settings,
             qp,
             solver,
-            relaxed: QpProblem::new(n, 0, max_rows),
+            relaxed: QpProblem::new(n + 3, 3, max_rows),
+            relaxed_row: vec![0.0; n + 3],
             relaxed_solver,
             jacobian: Matrix3xX::zeros(n),
             point_jacobian: Matrix3xX::zeros(n),
@@ -341,7 +343,8 @@ impl Controller {
         self.qp.lower.fill(f64::NEG_INFINITY);
         self.qp.upper.fill(f64::INFINITY);
         let j = &self.jacobian;
-        let jjt: Matrix3<f64> = j * j.transpose();
+        // J Jᵀ as a sum of column outer products: `j.transpose()` would allocate.
+        let jjt: Matrix3<f64> = j.column_iter().map(|c| c * c.transpose()).sum();
         match jjt.cholesky() {
             Some(ch) => {
                 let lambda = ch.solve(&Vector3::from_column_slice(self.qp.d.as_slice()));
@@ -391,26 +394,33 @@ impl Controller {
         self.brake(dq);
     }
 
-    /// The relaxed QP of [`Fallback::RelaxTracking`]: `Q = I + ρ JᵀJ`, `p = −ρ Jᵀd`, the
-    /// same rows and bounds, no equality. Returns `true` (and sets `ddq`) if solved.
+    /// The relaxed QP of [`Fallback::RelaxTracking`], `min ½|x|² + ½ρ|J x − d|²` under the
+    /// same rows and bounds, posed with a scaled slack `s = √ρ (J x − d)` as
+    /// `min ½|x|² + ½|s|²` s.t. `J x − s/√ρ = d`: the same optimum, but `Q = I` keeps it as
+    /// well conditioned for eq. 19 as the step's own QP. Returns `true` (and sets `ddq`) if
+    /// solved.
     fn solve_relaxed(&mut self, out: &mut StepOutput) -> bool {
-        let rho = self.settings.relax_weight;
+        let n = self.robot.dof();
+        let inv_sqrt_rho = 1.0 / self.settings.relax_weight.sqrt();
         let (qp, rx) = (&self.qp, &mut self.relaxed);
-        rx.Q.fill_with_identity();
-        rx.Q.gemm_tr(rho, &qp.J, &qp.J, 1.0);
-        rx.p.gemv_tr(-rho, &qp.J, &qp.d, 0.0);
-        rx.lower.copy_from(&qp.lower);
-        rx.upper.copy_from(&qp.upper);
+        rx.J.fill(0.0);
+        rx.J.view_mut((0, 0), (3, n)).copy_from(&qp.J);
+        for i in 0..3 {
+            rx.J[(i, n + i)] = -inv_sqrt_rho;
+        }
+        rx.d.copy_from(&qp.d);
+        rx.lower.rows_mut(0, n).copy_from(&qp.lower);
+        rx.upper.rows_mut(0, n).copy_from(&qp.upper);
         rx.clear_inequalities();
         for k in 0..qp.n_ineq {
-            for (i, v) in self.row.iter_mut().enumerate() {
-                *v = qp.A[(k, i)];
+            for (i, v) in self.relaxed_row.iter_mut().enumerate() {
+                *v = if i < n { qp.A[(k, i)] } else { 0.0 };
             }
-            let _ = rx.push_inequality(&self.row, qp.b[k], qp.row_keys[k]);
+            let _ = rx.push_inequality(&self.relaxed_row, qp.b[k], qp.row_keys[k]);
         }
         let info = self.relaxed_solver.solve(rx);
         out.iterations += info.iterations;
-        let x = self.relaxed_solver.x();
+        let x = &self.relaxed_solver.x()[..n];
         if info.status.is_solved() && x.iter().all(|v| v.is_finite()) {
             self.ddq.copy_from_slice(x);
             out.residual = info.residual;

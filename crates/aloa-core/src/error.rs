@@ -66,6 +66,12 @@ pub enum AloaError {
     /// A setting is out of its valid range.
     #[error("invalid setting `{name}`: {reason}")]
     InvalidSetting { name: &'static str, reason: String },
+    /// A QP could not be built (sizes, non-finite data, solver settings).
+    #[error(transparent)]
+    Qp(#[from] crate::qp::QpError),
+    /// An obstacle or link shape is invalid.
+    #[error(transparent)]
+    Scene(#[from] crate::distance::SceneError),
     /// A link or obstacle index is out of range.
     #[error("{what} index {index} out of range (have {len})")]
     IndexOutOfRange {

@@ -88,7 +88,7 @@ pub struct Summary {
     pub iterations_p99: u32,
     pub iterations_max: u32,
     /// Steps per status, in the order of [`StepStatus::ALL`].
-    pub status_counts: [(StepStatus, usize); 5],
+    pub status_counts: [(StepStatus, usize); 6],
     pub wall_time: f64,
 }
 

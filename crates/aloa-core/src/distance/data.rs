@@ -60,7 +60,7 @@ impl Pair {
 /// # Performance
 /// No allocation after [`new`](Self::new). PA10's four links against the window (16
 /// segment–segment closed forms): a few hundred ns.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub struct DistanceData {
     n_links: usize,
     n_obstacles: usize,
