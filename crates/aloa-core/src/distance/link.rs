@@ -33,13 +33,12 @@ impl LinkCapsule {
     }
 
     /// `true` if both end points and the radius are finite and the radius is `>= 0`.
+    #[inline]
     pub fn is_valid(&self) -> bool {
-        self.a
-            .coords
+        let (a, b) = (&self.a, &self.b);
+        [a.x, a.y, a.z, b.x, b.y, b.z, self.radius]
             .iter()
-            .chain(self.b.coords.iter())
             .all(|x| x.is_finite())
-            && self.radius.is_finite()
             && self.radius >= 0.0
     }
 }

@@ -507,6 +507,7 @@ impl Obstacle {
     /// # Performance
     /// Closed forms: 5–20 ns per segment pair (one per window edge). GJK: a few hundred ns.
     /// Never allocates.
+    #[inline]
     pub fn distance_to_link(&self, link: &LinkCapsule) -> Proximity {
         match &self.geometry {
             Geometry::Point { world, .. } => distance_capsule_point(link, world),

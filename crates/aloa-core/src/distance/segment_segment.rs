@@ -48,6 +48,7 @@ impl SegmentSegmentClosest {
 ///
 /// # Performance
 /// About a dozen dot products and two divisions; no allocation, no iteration.
+#[inline]
 pub fn closest_points_segment_segment(
     a1: &Point3<f64>,
     b1: &Point3<f64>,
