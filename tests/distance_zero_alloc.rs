@@ -1,0 +1,129 @@
+//! After construction, `DistanceData::compute` and `Scene::set_pose` never touch the heap:
+//! a counting global allocator sees no allocation in 1000 control steps.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use aloa_core::distance::{DistanceData, LinkCapsule, Obstacle, Scene, PAPER_WINDOW_VERTICES};
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+thread_local! {
+    // Count only on the measuring thread, not the test harness's own threads.
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if COUNTING.with(Cell::get) {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        if COUNTING.with(Cell::get) {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations_during(f: impl FnOnce()) -> usize {
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    COUNTING.with(|c| c.set(true));
+    f();
+    COUNTING.with(|c| c.set(false));
+    ALLOCATIONS.load(Ordering::Relaxed) - before
+}
+
+#[test]
+fn compute_and_set_pose_do_not_allocate() {
+    let window = PAPER_WINDOW_VERTICES
+        .iter()
+        .map(|&v| Point3::from(v))
+        .collect();
+    let mut scene = Scene::new(vec![
+        Obstacle::window(window).unwrap(),
+        Obstacle::point(Point3::new(-0.35, -0.08, 0.32)).unwrap(),
+        Obstacle::sphere(Point3::new(0.1, 0.05, 0.8), 0.04).unwrap(),
+        Obstacle::cuboid(
+            Isometry3::translation(-0.2, 0.0, 0.2),
+            Vector3::new(0.05, 0.04, 0.06),
+        )
+        .unwrap(),
+        Obstacle::capsule(
+            Point3::new(0.3, -0.1, 0.9),
+            Point3::new(-0.1, 0.2, 1.1),
+            0.03,
+        )
+        .unwrap(),
+        Obstacle::convex_hull(vec![
+            Point3::new(0.0, 0.0, 0.6),
+            Point3::new(0.1, 0.0, 0.6),
+            Point3::new(0.0, 0.1, 0.6),
+            Point3::new(0.03, 0.03, 0.7),
+        ])
+        .unwrap(),
+        Obstacle::segment(Point3::new(-0.5, 0.1, 0.5), Point3::new(0.5, 0.1, 0.5)).unwrap(),
+    ]);
+    let base: Vec<Isometry3<f64>> = scene.obstacles().iter().map(|o| *o.pose()).collect();
+    let chain = [
+        Point3::new(0.0, 0.0, 0.0),
+        Point3::new(-0.318198, 0.0, 0.318198),
+        Point3::new(0.035355, 0.0, 0.671751),
+        Point3::new(0.035355, 0.0, 0.951751),
+        Point3::new(0.176777, 0.0, 1.093173),
+    ];
+    let mut links = [LinkCapsule::default(); 4];
+    let mut data = DistanceData::new(links.len(), &scene);
+
+    let step =
+        |k: usize, scene: &mut Scene, data: &mut DistanceData, links: &mut [LinkCapsule; 4]| {
+            let t = k as f64 * 1e-3;
+            let shift = Vector3::new(0.0, -0.15 + 0.3 * t, 0.02 * (6.0 * t).sin());
+            for (i, link) in links.iter_mut().enumerate() {
+                *link = LinkCapsule::new(chain[i] + shift, chain[i + 1] + shift, 0.01 * i as f64);
+            }
+            for (i, pose) in base.iter().enumerate() {
+                let spin = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 0.2 * t);
+                let moved = Isometry3::from_parts(
+                    Translation3::from(pose.translation.vector + Vector3::new(0.0, 0.0, 0.01 * t)),
+                    spin * pose.rotation,
+                );
+                scene.set_pose(i, moved).unwrap();
+            }
+            // Alternate cutoffs so both the culled and the exact paths run.
+            let cutoff = if k.is_multiple_of(2) {
+                0.12
+            } else {
+                f64::INFINITY
+            };
+            data.compute(scene, links, cutoff).unwrap();
+            assert!(data.min_distance().is_finite());
+        };
+
+    for k in 0..10 {
+        step(k, &mut scene, &mut data, &mut links);
+    }
+    let n = allocations_during(|| {
+        for k in 10..1010 {
+            step(k, &mut scene, &mut data, &mut links);
+        }
+        // The error paths allocate nothing either.
+        assert!(data.compute(&scene, &links[..3], 0.12).is_err());
+        assert!(scene.set_pose(99, Isometry3::identity()).is_err());
+    });
+    assert_eq!(n, 0, "{n} allocations in 1000 steps");
+    // The measurement itself works: an allocation on this thread is seen.
+    assert!(allocations_during(|| drop(std::hint::black_box(vec![1u8; 16]))) > 0);
+}
