@@ -630,8 +630,17 @@ impl PcSolver {
                 break;
             }
             lu_solve(lu, big_n, piv, res);
+            let mut step = 0.0f64;
+            let mut size = 1.0f64;
             for (s, d) in sol.iter_mut().zip(res.iter()) {
                 *s += d;
+                step = step.max(d.abs());
+                size = size.max(s.abs());
+            }
+            // Stop once corrections are at rounding level: the residual itself cannot
+            // fall below ~N·eps·|K||z|.
+            if step <= 1e-14 * size {
+                break;
             }
         }
         for (&fa, &v) in self.free_idx[..nf].iter().zip(sol.iter()) {
