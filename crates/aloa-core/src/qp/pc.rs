@@ -270,6 +270,16 @@ impl PcSolver {
         &self.settings
     }
 
+    /// Replaces the settings; the warm start is kept.
+    ///
+    /// # Errors
+    /// [`QpError::InvalidSetting`] if `settings` do not validate (nothing changes then).
+    pub fn set_settings(&mut self, settings: PcSettings) -> Result<(), QpError> {
+        settings.validate()?;
+        self.settings = settings;
+        Ok(())
+    }
+
     /// Forgets the warm start: the next solve starts from `y = 0` (projected onto Ω).
     pub fn reset(&mut self) {
         self.y.fill(0.0);
