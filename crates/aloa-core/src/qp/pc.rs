@@ -327,7 +327,10 @@ impl PcSolver {
     fn finish(&self, status: QpStatus, residual: f64) -> QpInfo {
         QpInfo {
             status,
-            iterations: self.stats.projection_steps + self.stats.polish_solves,
+            iterations: self
+                .stats
+                .projection_steps
+                .saturating_add(self.stats.polish_solves),
             residual,
         }
     }
@@ -511,7 +514,7 @@ impl PcSolver {
                     break;
                 }
             }
-            self.stats.polish_solves += 1;
+            self.stats.polish_solves = self.stats.polish_solves.saturating_add(1);
             if !self.solve_active_set(problem, dims) {
                 break;
             }
