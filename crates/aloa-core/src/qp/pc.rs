@@ -270,6 +270,16 @@ impl PcSolver {
         &self.settings
     }
 
+    /// Replaces the settings; the warm start is kept.
+    ///
+    /// # Errors
+    /// [`QpError::InvalidSetting`] if `settings` do not validate (nothing changes then).
+    pub fn set_settings(&mut self, settings: PcSettings) -> Result<(), QpError> {
+        settings.validate()?;
+        self.settings = settings;
+        Ok(())
+    }
+
     /// Forgets the warm start: the next solve starts from `y = 0` (projected onto Ω).
     pub fn reset(&mut self) {
         self.y.fill(0.0);
@@ -317,7 +327,10 @@ impl PcSolver {
     fn finish(&self, status: QpStatus, residual: f64) -> QpInfo {
         QpInfo {
             status,
-            iterations: self.stats.projection_steps + self.stats.polish_solves,
+            iterations: self
+                .stats
+                .projection_steps
+                .saturating_add(self.stats.polish_solves),
             residual,
         }
     }
@@ -501,7 +514,7 @@ impl PcSolver {
                     break;
                 }
             }
-            self.stats.polish_solves += 1;
+            self.stats.polish_solves = self.stats.polish_solves.saturating_add(1);
             if !self.solve_active_set(problem, dims) {
                 break;
             }
@@ -630,8 +643,17 @@ impl PcSolver {
                 break;
             }
             lu_solve(lu, big_n, piv, res);
+            let mut step = 0.0f64;
+            let mut size = 1.0f64;
             for (s, d) in sol.iter_mut().zip(res.iter()) {
                 *s += d;
+                step = step.max(d.abs());
+                size = size.max(s.abs());
+            }
+            // Stop once corrections are at rounding level: the residual itself cannot
+            // fall below ~N·eps·|K||z|.
+            if step <= 1e-14 * size {
+                break;
             }
         }
         for (&fa, &v) in self.free_idx[..nf].iter().zip(sol.iter()) {
