@@ -16,7 +16,11 @@ fn fig3_states() -> Vec<(Vec<f64>, Vec<f64>, aloa::PathPoint)> {
     (0..traj.len())
         .map(|k| {
             let p = sc.path.curve().evaluate(traj.t[k], &start);
-            (traj.q_at(k).to_vec(), traj.dq[k * n..(k + 1) * n].to_vec(), p)
+            (
+                traj.q_at(k).to_vec(),
+                traj.dq[k * n..(k + 1) * n].to_vec(),
+                p,
+            )
         })
         .collect()
 }
@@ -43,7 +47,13 @@ fn step(c: &mut Criterion) {
     group.bench_function("pa10_fig3_10s_at_1khz", |b| {
         b.iter_batched(
             || Controller::new(&robot, &sc.obstacle.scene(), sc.settings()).unwrap(),
-            |mut ctrl| black_box(simulate(&mut ctrl, &sc.path.curve(), &SimOptions::default(), None).unwrap().len()),
+            |mut ctrl| {
+                black_box(
+                    simulate(&mut ctrl, &sc.path.curve(), &SimOptions::default(), None)
+                        .unwrap()
+                        .len(),
+                )
+            },
             BatchSize::LargeInput,
         )
     });

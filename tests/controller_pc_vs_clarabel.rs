@@ -24,17 +24,29 @@ fn every_fig3_qp_agrees_with_clarabel() {
         let oracle = oracle.get_or_insert_with(|| ClarabelOracle::for_problem(qp));
         let info = oracle.solve(qp);
         assert_eq!(info.status, QpStatus::Solved, "Clarabel at step {k}");
-        let dx = ctrl.ddq().iter().zip(oracle.x()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        let dx = ctrl
+            .ddq()
+            .iter()
+            .zip(oracle.x())
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
         worst = worst.max(dx);
         with_rows += (qp.n_ineq > 0) as usize;
-        assert!(dx <= 1e-6, "step {k}: |x_pc − x_clarabel|∞ = {dx:e} ({} rows)", qp.n_ineq);
+        assert!(
+            dx <= 1e-6,
+            "step {k}: |x_pc − x_clarabel|∞ = {dx:e} ({} rows)",
+            qp.n_ineq
+        );
         let ddq = ctrl.ddq();
         for i in 0..8 {
             q[i] += dq[i] * dt + 0.5 * ddq[i] * dt * dt;
             dq[i] += ddq[i] * dt;
         }
     }
-    assert!(with_rows > 1000, "the run must exercise obstacle rows ({with_rows} steps had some)");
+    assert!(
+        with_rows > 1000,
+        "the run must exercise obstacle rows ({with_rows} steps had some)"
+    );
     println!("worst |dx| = {worst:e}, {with_rows} steps with obstacle rows");
 }
 
@@ -42,13 +54,25 @@ fn every_fig3_qp_agrees_with_clarabel() {
 fn clarabel_as_the_controller_solver_gives_the_same_run() {
     let robot = Robot::pa10();
     let sc = scenario("fig7").unwrap();
-    let options = SimOptions { dt: 0.01, duration: Some(6.0), ..SimOptions::default() };
+    let options = SimOptions {
+        dt: 0.01,
+        duration: Some(6.0),
+        ..SimOptions::default()
+    };
     let mut runs = vec![];
     for solver in [QpSolverKind::Pc, QpSolverKind::Clarabel] {
-        let settings = aloa::ControllerSettings { solver, ..sc.settings() };
+        let settings = aloa::ControllerSettings {
+            solver,
+            ..sc.settings()
+        };
         let mut ctrl = Controller::new(&robot, &sc.obstacle.scene(), settings).unwrap();
         runs.push(simulate(&mut ctrl, &sc.path.curve(), &options, None).unwrap());
     }
-    let dq = runs[0].q.iter().zip(&runs[1].q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    let dq = runs[0]
+        .q
+        .iter()
+        .zip(&runs[1].q)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
     assert!(dq < 1e-6, "PC and Clarabel runs differ by {dq} rad");
 }

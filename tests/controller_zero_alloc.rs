@@ -40,9 +40,14 @@ fn step_allocates_nothing_after_construction() {
             let z = Vector3::zeros();
             bad.copy_from_slice(&q);
             bad[0] = f64::NAN;
-            assert_eq!(ctrl.step(&bad, &dq, &start.coords, &z, &z).unwrap().status, StepStatus::InvalidInput);
+            assert_eq!(
+                ctrl.step(&bad, &dq, &start.coords, &z, &z).unwrap().status,
+                StepStatus::InvalidInput
+            );
             let tip = ctrl.kinematics().tip_position().coords;
-            let out = ctrl.step(&q, &dq, &tip, &z, &Vector3::new(5.0, 0.0, 0.0)).unwrap();
+            let out = ctrl
+                .step(&q, &dq, &tip, &z, &Vector3::new(5.0, 0.0, 0.0))
+                .unwrap();
             // MAN has no bounds, so only ALOA must fall back here.
             assert!(sc.scheme == aloa::Scheme::Man || !out.status.is_solved());
         });

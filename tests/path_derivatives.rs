@@ -15,11 +15,24 @@ fn check(path: &dyn Path, what: &str) {
         let (pp, pm) = (path.evaluate(t + h, &start), path.evaluate(t - h, &start));
         let dr_fd = (pp.r - pm.r) / (2.0 * h);
         let ddr_fd = (pp.dr - pm.dr) / (2.0 * h);
-        assert!((p.dr - dr_fd).amax() < 1e-7, "{what}: dr at t={t}: {:?} vs {:?}", p.dr, dr_fd);
-        assert!((p.ddr - ddr_fd).amax() < 1e-6, "{what}: ddr at t={t}: {:?} vs {:?}", p.ddr, ddr_fd);
+        assert!(
+            (p.dr - dr_fd).amax() < 1e-7,
+            "{what}: dr at t={t}: {:?} vs {:?}",
+            p.dr,
+            dr_fd
+        );
+        assert!(
+            (p.ddr - ddr_fd).amax() < 1e-6,
+            "{what}: ddr at t={t}: {:?} vs {:?}",
+            p.ddr,
+            ddr_fd
+        );
     }
     let p0 = path.evaluate(0.0, &start);
-    assert!((p0.r - start.coords).amax() < 1e-15, "{what} starts at the start point");
+    assert!(
+        (p0.r - start.coords).amax() < 1e-15,
+        "{what} starts at the start point"
+    );
     assert!(p0.dr.amax() < 1e-15, "{what} starts at rest");
 }
 
@@ -33,10 +46,21 @@ fn paper_curves_have_exact_derivatives() {
 #[test]
 fn paper_curves_close_and_lie_in_the_tilted_plane() {
     let start = Point3::origin();
-    let normal = Vector3::new(0.0, -(std::f64::consts::PI / 6.0).sin(), (std::f64::consts::PI / 6.0).cos());
-    for c in [PlanarCurve::circle(), PlanarCurve::tricuspid(), PlanarCurve::rhodonea()] {
+    let normal = Vector3::new(
+        0.0,
+        -(std::f64::consts::PI / 6.0).sin(),
+        (std::f64::consts::PI / 6.0).cos(),
+    );
+    for c in [
+        PlanarCurve::circle(),
+        PlanarCurve::tricuspid(),
+        PlanarCurve::rhodonea(),
+    ] {
         let end = c.evaluate(c.duration, &start);
-        assert!(end.r.amax() < 1e-12 && end.dr.amax() < 1e-12, "{c:?} ends where it started, at rest");
+        assert!(
+            end.r.amax() < 1e-12 && end.dr.amax() < 1e-12,
+            "{c:?} ends where it started, at rest"
+        );
         for k in 0..50 {
             let p = c.evaluate(c.duration * k as f64 / 50.0, &start);
             assert!(p.r.dot(&normal).abs() < 1e-15, "{c:?} leaves its plane");
@@ -53,16 +77,26 @@ fn paper_curves_close_and_lie_in_the_tilted_plane() {
 
 #[test]
 fn waypoint_path_passes_its_waypoints_smoothly() {
-    let w = [Vector3::new(0.1, 0.0, 0.0), Vector3::new(0.1, 0.1, 0.05), Vector3::new(0.0, 0.15, 0.1)];
+    let w = [
+        Vector3::new(0.1, 0.0, 0.0),
+        Vector3::new(0.1, 0.1, 0.05),
+        Vector3::new(0.0, 0.15, 0.1),
+    ];
     let path = WaypointPath::new(&w, 4.0).unwrap();
     check(&path, "waypoints");
     let start = Point3::new(1.0, 2.0, 3.0);
     let end = path.evaluate(4.0, &start);
-    assert!((end.r - (start.coords + w[2])).amax() < 1e-12 && end.dr.amax() < 1e-12 && end.ddr.amax() < 1e-12);
+    assert!(
+        (end.r - (start.coords + w[2])).amax() < 1e-12
+            && end.dr.amax() < 1e-12
+            && end.ddr.amax() < 1e-12
+    );
     // The spline interpolates: the curve passes within 1e-9 of each waypoint at some time.
     for wp in &w {
         let closest = (0..=40_000)
-            .map(|k| (path.evaluate(4.0 * k as f64 / 40_000.0, &start).r - start.coords - wp).norm())
+            .map(|k| {
+                (path.evaluate(4.0 * k as f64 / 40_000.0, &start).r - start.coords - wp).norm()
+            })
             .fold(f64::INFINITY, f64::min);
         assert!(closest < 1e-4, "waypoint {wp:?} missed by {closest}");
     }

@@ -4,60 +4,15 @@
 
 mod common;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
-
 use aloa::{PcSettings, PcSolver, QpStatus};
-
-/// Counts allocations made on a thread while that thread has counting switched on (the
-/// test harness's other threads do not disturb the count).
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-thread_local! {
-    static COUNTING: Cell<bool> = const { Cell::new(false) };
-}
-
-fn note() {
-    if COUNTING.with(Cell::get) {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-    }
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        note();
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        note();
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        note();
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
+use common::alloc_counter::{allocations_during, Counting};
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-fn count_allocations(f: impl FnOnce()) -> usize {
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
-    COUNTING.with(|c| c.set(true));
-    f();
-    COUNTING.with(|c| c.set(false));
-    ALLOCATIONS.load(Ordering::Relaxed) - before
-}
-
 #[test]
 fn counting_allocator_sees_allocations() {
-    let n = count_allocations(|| {
+    let n = allocations_during(|| {
         std::hint::black_box(vec![1u8; 16]);
     });
     assert!(n >= 1);
@@ -85,7 +40,7 @@ fn thousand_warm_started_pc_solves_allocate_nothing() {
             pc.solve(qp);
         }
         let mut solved = 0;
-        let n = count_allocations(|| {
+        let n = allocations_during(|| {
             for (i, qp) in seq.iter().enumerate() {
                 if i % 250 == 100 {
                     pc.reset();

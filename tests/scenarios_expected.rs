@@ -8,7 +8,16 @@ fn run(name: &str, dt: f64) -> Summary {
     let sc = scenario(name).unwrap();
     let robot = Robot::pa10();
     let mut ctrl = Controller::new(&robot, &sc.obstacle.scene(), sc.settings()).unwrap();
-    let traj = simulate(&mut ctrl, &sc.path.curve(), &SimOptions { dt, ..SimOptions::default() }, None).unwrap();
+    let traj = simulate(
+        &mut ctrl,
+        &sc.path.curve(),
+        &SimOptions {
+            dt,
+            ..SimOptions::default()
+        },
+        None,
+    )
+    .unwrap();
     traj.summary(robot.limits(), 0.05)
 }
 
@@ -29,20 +38,36 @@ fn check_all(dt: f64) {
                     if dt >= 0.01 {
                         assert!(!s.collision_intervals.is_empty(), "MAN must collide: {ctx}");
                     }
-                    assert!(s.collision_intervals.iter().all(|&(a, b)| a >= p0 && b <= p1), "{ctx}");
+                    assert!(
+                        s.collision_intervals
+                            .iter()
+                            .all(|&(a, b)| a >= p0 && b <= p1),
+                        "{ctx}"
+                    );
                 } else {
                     assert!(!s.collision_intervals.is_empty(), "MAN must collide: {ctx}");
                     assert_eq!(s.collision_intervals.len(), 1, "{ctx}");
                     let (a, b) = s.collision_intervals[0];
-                    assert!((a - p0).abs() <= 0.5 && (b - p1).abs() <= 0.5, "interval [{a}, {b}] vs paper [{p0}, {p1}]: {ctx}");
+                    assert!(
+                        (a - p0).abs() <= 0.5 && (b - p1).abs() <= 0.5,
+                        "interval [{a}, {b}] vs paper [{p0}, {p1}]: {ctx}"
+                    );
                 }
             }
             Scheme::Aloa => {
                 assert!(s.collision_intervals.is_empty(), "ALOA collided: {ctx}");
                 assert!(s.min_distance >= 0.05, "{ctx}");
-                assert!(s.final_distance > 0.12, "final distance {}: {ctx}", s.final_distance);
+                assert!(
+                    s.final_distance > 0.12,
+                    "final distance {}: {ctx}",
+                    s.final_distance
+                );
                 assert!(s.limits_respected(), "limits: {ctx}");
-                assert!(s.max_dq_jump <= ddq_max * dt + 1e-12, "dq jump {}: {ctx}", s.max_dq_jump);
+                assert!(
+                    s.max_dq_jump <= ddq_max * dt + 1e-12,
+                    "dq jump {}: {ctx}",
+                    s.max_dq_jump
+                );
             }
         }
     }

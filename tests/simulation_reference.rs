@@ -16,9 +16,18 @@ fn load(name: &str) -> Reference {
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let col = |name: &str| header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no column {name}"));
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| *h == name)
+            .unwrap_or_else(|| panic!("no column {name}"))
+    };
     let (tc, q1, dc) = (col("t"), col("q1"), col("min_distance"));
-    let mut r = Reference { t: vec![], q: vec![], min_distance: vec![] };
+    let mut r = Reference {
+        t: vec![],
+        q: vec![],
+        min_distance: vec![],
+    };
     for line in lines.filter(|l| !l.is_empty()) {
         let v: Vec<f64> = line.split(',').map(|x| x.trim().parse().unwrap()).collect();
         r.t.push(v[tc]);
@@ -56,7 +65,10 @@ fn all_eight_scenarios_match_the_python_reference() {
     for sc in SCENARIOS {
         let reference = load(sc.name);
         let mut ctrl = Controller::new(&robot, &sc.obstacle.scene(), sc.settings()).unwrap();
-        let options = SimOptions { dt: 0.01, ..SimOptions::default() };
+        let options = SimOptions {
+            dt: 0.01,
+            ..SimOptions::default()
+        };
         let traj = simulate(&mut ctrl, &sc.path.curve(), &options, None).unwrap();
         assert_eq!(traj.len(), reference.t.len(), "{}: step count", sc.name);
         let mut worst: f64 = 0.0;
@@ -68,12 +80,25 @@ fn all_eight_scenarios_match_the_python_reference() {
         }
         worst_overall = worst_overall.max(worst);
         report += &format!("{}: max |dq| = {worst:.2e}\n", sc.name);
-        assert!(worst <= 1e-5, "{}: max |Δq| = {worst:e} rad against the reference", sc.name);
+        assert!(
+            worst <= 1e-5,
+            "{}: max |Δq| = {worst:e} rad against the reference",
+            sc.name
+        );
         let ours = collision_runs(&traj.min_distance);
         let theirs = collision_runs(&reference.min_distance);
-        assert_eq!(ours.len(), theirs.len(), "{}: collision runs {ours:?} vs reference {theirs:?}", sc.name);
+        assert_eq!(
+            ours.len(),
+            theirs.len(),
+            "{}: collision runs {ours:?} vs reference {theirs:?}",
+            sc.name
+        );
         for (a, b) in ours.iter().zip(&theirs) {
-            assert!(a.0.abs_diff(b.0) <= 1 && a.1.abs_diff(b.1) <= 1, "{}: {a:?} vs {b:?}", sc.name);
+            assert!(
+                a.0.abs_diff(b.0) <= 1 && a.1.abs_diff(b.1) <= 1,
+                "{}: {a:?} vs {b:?}",
+                sc.name
+            );
         }
     }
     println!("{report}worst {worst_overall:.2e}");

@@ -15,7 +15,10 @@
 
 use crate::distance::{DistanceData, LinkCapsule, Scene};
 use crate::error::AloaError;
-use crate::kinematics::{forward_kinematics, point_bias_acceleration, point_jacobian, tip_bias_acceleration, tip_jacobian};
+use crate::kinematics::{
+    forward_kinematics, point_bias_acceleration, point_jacobian, tip_bias_acceleration,
+    tip_jacobian,
+};
 use crate::qp::{PcSettings, QpProblem, QpSolver, QpSolverKind, QpStatus};
 use crate::robot::{LinkGeometry, Robot};
 use crate::scheme::{joint_bounds, obstacle_row, tracking_rhs, Scheme, SchemeSettings};
@@ -180,12 +183,21 @@ pub struct Controller {
 
 impl Controller {
     /// A controller with the paper's link model (segments between chain points).
-    pub fn new(robot: &Robot, scene: &Scene, settings: ControllerSettings) -> Result<Self, AloaError> {
+    pub fn new(
+        robot: &Robot,
+        scene: &Scene,
+        settings: ControllerSettings,
+    ) -> Result<Self, AloaError> {
         Self::with_links(robot, scene, LinkGeometry::segments(robot), settings)
     }
 
     /// A controller checking the given link shapes against the scene.
-    pub fn with_links(robot: &Robot, scene: &Scene, links: LinkGeometry, settings: ControllerSettings) -> Result<Self, AloaError> {
+    pub fn with_links(
+        robot: &Robot,
+        scene: &Scene,
+        links: LinkGeometry,
+        settings: ControllerSettings,
+    ) -> Result<Self, AloaError> {
         settings.validate()?;
         let n = robot.dof();
         let max_rows = links.len() * scene.len();
@@ -199,7 +211,10 @@ impl Controller {
             scene: scene.clone(),
             kin: KinematicsData::new(robot),
             distances: DistanceData::new(links.len(), scene),
-            capsules: vec![LinkCapsule::segment(Default::default(), Default::default()); links.len()],
+            capsules: vec![
+                LinkCapsule::segment(Default::default(), Default::default());
+                links.len()
+            ],
             links,
             settings,
             qp,
@@ -256,7 +271,12 @@ impl Controller {
     pub fn kinematics_at(&mut self, q: &[f64]) -> &KinematicsData {
         let n = self.robot.dof();
         let zero = DVector::zeros(n);
-        forward_kinematics(&self.robot, &mut self.kin, nalgebra::DVectorView::from_slice(q, n), zero.as_view());
+        forward_kinematics(
+            &self.robot,
+            &mut self.kin,
+            nalgebra::DVectorView::from_slice(q, n),
+            zero.as_view(),
+        );
         &self.kin
     }
 
@@ -277,11 +297,22 @@ impl Controller {
     ///
     /// # Performance
     /// No allocation with the eq.-19 solver.
-    pub fn step(&mut self, q: &[f64], dq: &[f64], r: &Vector3<f64>, dr: &Vector3<f64>, ddr: &Vector3<f64>) -> Result<StepOutput, AloaError> {
+    pub fn step(
+        &mut self,
+        q: &[f64],
+        dq: &[f64],
+        r: &Vector3<f64>,
+        dr: &Vector3<f64>,
+        ddr: &Vector3<f64>,
+    ) -> Result<StepOutput, AloaError> {
         let n = self.robot.dof();
         for (what, v) in [("q", q), ("dq", dq)] {
             if v.len() != n {
-                return Err(AloaError::SizeMismatch { what, expected: n, got: v.len() });
+                return Err(AloaError::SizeMismatch {
+                    what,
+                    expected: n,
+                    got: v.len(),
+                });
             }
         }
         let mut out = StepOutput {
@@ -293,7 +324,12 @@ impl Controller {
             tracking_error: f64::NAN,
         };
         let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
-        if !(finite(q) && finite(dq) && finite(r.as_slice()) && finite(dr.as_slice()) && finite(ddr.as_slice())) {
+        if !(finite(q)
+            && finite(dq)
+            && finite(r.as_slice())
+            && finite(dr.as_slice())
+            && finite(ddr.as_slice()))
+        {
             out.status = StepStatus::InvalidInput;
             self.brake(dq);
             return Ok(out);
@@ -322,7 +358,11 @@ impl Controller {
             Scheme::Aloa => c.d_outer,
             Scheme::Man => 0.0,
         };
-        if self.distances.compute(&self.scene, &self.capsules, cutoff).is_err() {
+        if self
+            .distances
+            .compute(&self.scene, &self.capsules, cutoff)
+            .is_err()
+        {
             // Only non-finite link geometry gets here, i.e. a broken state.
             out.status = StepStatus::NumericalError;
             self.brake(dq);
@@ -361,12 +401,24 @@ impl Controller {
         }
     }
 
-    fn solve_aloa(&mut self, out: &mut StepOutput, qv: nalgebra::DVectorView<f64>, dqv: nalgebra::DVectorView<f64>, dq: &[f64]) {
+    fn solve_aloa(
+        &mut self,
+        out: &mut StepOutput,
+        qv: nalgebra::DVectorView<f64>,
+        dqv: nalgebra::DVectorView<f64>,
+        dq: &[f64],
+    ) {
         self.qp.clear_inequalities();
         let n_obstacles = self.scene.len() as u64;
         for pair in self.distances.pairs() {
             let body = self.links.shapes()[pair.link].body;
-            point_jacobian(&self.robot, &self.kin, body, &pair.link_point, &mut self.point_jacobian);
+            point_jacobian(
+                &self.robot,
+                &self.kin,
+                body,
+                &pair.link_point,
+                &mut self.point_jacobian,
+            );
             let bias = point_bias_acceleration(&self.kin, body, &pair.link_point);
             let b = obstacle_row(&pair.normal, &self.point_jacobian, &bias, &mut self.row);
             // The key names the pair, so the solver can carry its dual across steps.
@@ -375,7 +427,14 @@ impl Controller {
             let _ = self.qp.push_inequality(&self.row, b, key);
         }
         out.active_pairs = self.qp.n_ineq;
-        joint_bounds(&self.settings.coefficients, self.robot.limits(), qv, dqv, &mut self.qp.lower, &mut self.qp.upper);
+        joint_bounds(
+            &self.settings.coefficients,
+            self.robot.limits(),
+            qv,
+            dqv,
+            &mut self.qp.lower,
+            &mut self.qp.upper,
+        );
         let info = self.solver.solve(&self.qp);
         out.iterations = info.iterations;
         out.residual = info.residual;

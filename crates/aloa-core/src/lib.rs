@@ -48,11 +48,14 @@ pub mod scheme;
 pub mod sim;
 
 pub use controller::{Controller, ControllerSettings, Fallback, StepOutput, StepStatus};
-pub use distance::{DistanceData, LinkCapsule, Obstacle, ObstacleShape, Pair, Scene};
+pub use distance::{DistanceData, LinkCapsule, Obstacle, ObstacleShape, Pair, Scene, SceneError};
 pub use error::{AloaError, UrdfError};
 pub use kinematics::{forward_kinematics, KinematicsData};
 pub use path::{CurveShape, Path, PathPoint, PlanarCurve, WaypointPath};
-pub use qp::{ClarabelOracle, PcSettings, PcSolver, QpInfo, QpProblem, QpSolver, QpSolverKind, QpStatus};
+pub use qp::{
+    ClarabelOracle, PcSettings, PcSolver, PcStats, QpError, QpInfo, QpProblem, QpSolver,
+    QpSolverKind, QpStatus,
+};
 pub use robot::{LinkGeometry, Robot};
 pub use scenario::{scenario, PaperObstacle, PaperPath, Scenario, SCENARIOS};
 pub use scheme::{Scheme, SchemeSettings};

@@ -74,7 +74,12 @@ impl PlanarCurve {
     }
     /// Checks sizes, tilt and duration are finite, sizes and duration positive.
     pub fn validate(&self) -> Result<(), AloaError> {
-        let bad = |name: &'static str, reason: &str| Err(AloaError::InvalidSetting { name, reason: reason.into() });
+        let bad = |name: &'static str, reason: &str| {
+            Err(AloaError::InvalidSetting {
+                name,
+                reason: reason.into(),
+            })
+        };
         let size = match self.shape {
             CurveShape::Circle { radius } => radius,
             CurveShape::Tricuspid { a } => a,
@@ -105,14 +110,20 @@ impl PlanarCurve {
         }
         let t = t.max(0.0);
         let s = (PI * t / (2.0 * tt)).sin();
-        (2.0 * PI * s * s, PI * PI / tt * (PI * t / tt).sin(), PI.powi(3) / (tt * tt) * (PI * t / tt).cos())
+        (
+            2.0 * PI * s * s,
+            PI * PI / tt * (PI * t / tt).sin(),
+            PI.powi(3) / (tt * tt) * (PI * t / tt).cos(),
+        )
     }
 
     /// In-plane `(u, v)` and their first and second derivatives with respect to φ.
     fn curve(&self, phi: f64) -> [[f64; 2]; 3] {
         let (c, s) = (phi.cos(), phi.sin());
         match self.shape {
-            CurveShape::Circle { radius: r } => [[r * c - r, r * s], [-r * s, r * c], [-r * c, -r * s]],
+            CurveShape::Circle { radius: r } => {
+                [[r * c - r, r * s], [-r * s, r * c], [-r * c, -r * s]]
+            }
             CurveShape::Tricuspid { a } => {
                 let (c2, s2) = ((2.0 * phi).cos(), (2.0 * phi).sin());
                 [
@@ -128,7 +139,10 @@ impl PlanarCurve {
                 [
                     [rho * c - a, rho * s],
                     [drho * c - rho * s, drho * s + rho * c],
-                    [ddrho * c - 2.0 * drho * s - rho * c, ddrho * s + 2.0 * drho * c - rho * s],
+                    [
+                        ddrho * c - 2.0 * drho * s - rho * c,
+                        ddrho * s + 2.0 * drho * c - rho * s,
+                    ],
                 ]
             }
         }
@@ -143,7 +157,10 @@ impl Path for PlanarCurve {
         let lift = |uv: [f64; 2]| Vector3::new(uv[0], uv[1] * ct, uv[1] * st);
         // Chain rule: d/dt = φ' d/dφ, d²/dt² = φ'² d²/dφ² + φ'' d/dφ.
         let du = [d1[0] * dphi, d1[1] * dphi];
-        let ddu = [d2[0] * dphi * dphi + d1[0] * ddphi, d2[1] * dphi * dphi + d1[1] * ddphi];
+        let ddu = [
+            d2[0] * dphi * dphi + d1[0] * ddphi,
+            d2[1] * dphi * dphi + d1[1] * ddphi,
+        ];
         PathPoint {
             r: start.coords + lift(p),
             dr: lift(du),
@@ -180,7 +197,10 @@ impl WaypointPath {
     /// duration, or two consecutive waypoints that coincide.
     pub fn new(waypoints: &[Vector3<f64>], duration: f64) -> Result<Self, AloaError> {
         if !(duration.is_finite() && duration > 0.0) {
-            return Err(AloaError::InvalidSetting { name: "duration", reason: "must be finite and positive".into() });
+            return Err(AloaError::InvalidSetting {
+                name: "duration",
+                reason: "must be finite and positive".into(),
+            });
         }
         if waypoints.iter().any(|w| !w.iter().all(|v| v.is_finite())) {
             return Err(AloaError::NotFinite { what: "waypoints" });
@@ -191,18 +211,29 @@ impl WaypointPath {
         }
         points.extend_from_slice(waypoints);
         if points.len() < 2 {
-            return Err(AloaError::InvalidSetting { name: "waypoints", reason: "need at least one waypoint away from the start".into() });
+            return Err(AloaError::InvalidSetting {
+                name: "waypoints",
+                reason: "need at least one waypoint away from the start".into(),
+            });
         }
         let mut knots = vec![0.0];
         for w in points.windows(2) {
             let h = (w[1] - w[0]).norm();
             if h < 1e-9 {
-                return Err(AloaError::InvalidSetting { name: "waypoints", reason: "consecutive waypoints coincide".into() });
+                return Err(AloaError::InvalidSetting {
+                    name: "waypoints",
+                    reason: "consecutive waypoints coincide".into(),
+                });
             }
             knots.push(knots.last().unwrap() + h);
         }
         let second = natural_spline_second_derivatives(&knots, &points);
-        Ok(Self { knots, points, second, duration })
+        Ok(Self {
+            knots,
+            points,
+            second,
+            duration,
+        })
     }
 
     /// Total chord length (m).
@@ -219,7 +250,12 @@ impl WaypointPath {
         };
         let h = self.knots[i + 1] - self.knots[i];
         let (a, b) = ((self.knots[i + 1] - s) / h, (s - self.knots[i]) / h);
-        let (p0, p1, m0, m1) = (self.points[i], self.points[i + 1], self.second[i], self.second[i + 1]);
+        let (p0, p1, m0, m1) = (
+            self.points[i],
+            self.points[i + 1],
+            self.second[i],
+            self.second[i + 1],
+        );
         let pos = p0 * a + p1 * b + (m0 * (a * a * a - a) + m1 * (b * b * b - b)) * (h * h / 6.0);
         let vel = (p1 - p0) / h + (m1 * (3.0 * b * b - 1.0) - m0 * (3.0 * a * a - 1.0)) * (h / 6.0);
         let acc = m0 * a + m1 * b;
@@ -252,7 +288,11 @@ fn natural_spline_second_derivatives(knots: &[f64], points: &[Vector3<f64>]) -> 
         }
     }
     for i in (1..n - 1).rev() {
-        let next = if i + 1 < n - 1 { m[i + 1] * upper[i] } else { Vector3::zeros() };
+        let next = if i + 1 < n - 1 {
+            m[i + 1] * upper[i]
+        } else {
+            Vector3::zeros()
+        };
         m[i] = (rhs[i] - next) / diag[i];
     }
     m

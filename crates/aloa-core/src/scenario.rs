@@ -91,25 +91,92 @@ const fn fig(
     paper_max_error: Option<f64>,
     paper_collision: Option<(f64, f64)>,
 ) -> Scenario {
-    Scenario { name, scheme, path, obstacle, paper_max_error, paper_collision }
+    Scenario {
+        name,
+        scheme,
+        path,
+        obstacle,
+        paper_max_error,
+        paper_collision,
+    }
 }
 
 /// The eight scenarios of SPEC §7, in figure order.
 pub const SCENARIOS: [Scenario; 8] = [
-    fig("fig2", Scheme::Man, PaperPath::Circle, PaperObstacle::Window, Some(3.851e-4), Some((2.52, 3.84))),
-    fig("fig3", Scheme::Aloa, PaperPath::Circle, PaperObstacle::Window, Some(3.814e-4), None),
-    fig("fig4", Scheme::Man, PaperPath::Tricuspid, PaperObstacle::Window, None, Some((3.35, 4.36))),
-    fig("fig5", Scheme::Aloa, PaperPath::Tricuspid, PaperObstacle::Window, None, None),
-    fig("fig6", Scheme::Man, PaperPath::Circle, PaperObstacle::Point, Some(3.942e-4), Some((4.77, 6.03))),
-    fig("fig7", Scheme::Aloa, PaperPath::Circle, PaperObstacle::Point, Some(6.210e-4), None),
-    fig("fig8", Scheme::Aloa, PaperPath::Tricuspid, PaperObstacle::Point, None, None),
-    fig("fig9", Scheme::Aloa, PaperPath::Rhodonea, PaperObstacle::Point, None, None),
+    fig(
+        "fig2",
+        Scheme::Man,
+        PaperPath::Circle,
+        PaperObstacle::Window,
+        Some(3.851e-4),
+        Some((2.52, 3.84)),
+    ),
+    fig(
+        "fig3",
+        Scheme::Aloa,
+        PaperPath::Circle,
+        PaperObstacle::Window,
+        Some(3.814e-4),
+        None,
+    ),
+    fig(
+        "fig4",
+        Scheme::Man,
+        PaperPath::Tricuspid,
+        PaperObstacle::Window,
+        None,
+        Some((3.35, 4.36)),
+    ),
+    fig(
+        "fig5",
+        Scheme::Aloa,
+        PaperPath::Tricuspid,
+        PaperObstacle::Window,
+        None,
+        None,
+    ),
+    fig(
+        "fig6",
+        Scheme::Man,
+        PaperPath::Circle,
+        PaperObstacle::Point,
+        Some(3.942e-4),
+        Some((4.77, 6.03)),
+    ),
+    fig(
+        "fig7",
+        Scheme::Aloa,
+        PaperPath::Circle,
+        PaperObstacle::Point,
+        Some(6.210e-4),
+        None,
+    ),
+    fig(
+        "fig8",
+        Scheme::Aloa,
+        PaperPath::Tricuspid,
+        PaperObstacle::Point,
+        None,
+        None,
+    ),
+    fig(
+        "fig9",
+        Scheme::Aloa,
+        PaperPath::Rhodonea,
+        PaperObstacle::Point,
+        None,
+        None,
+    ),
 ];
 
 /// The scenario called `name` (`"fig2"` … `"fig9"`).
 pub fn scenario(name: &str) -> Result<Scenario, AloaError> {
-    SCENARIOS.iter().find(|s| s.name == name).copied().ok_or_else(|| AloaError::InvalidSetting {
-        name: "scenario",
-        reason: format!("`{name}` is not one of fig2 … fig9"),
-    })
+    SCENARIOS
+        .iter()
+        .find(|s| s.name == name)
+        .copied()
+        .ok_or_else(|| AloaError::InvalidSetting {
+            name: "scenario",
+            reason: format!("`{name}` is not one of fig2 … fig9"),
+        })
 }

@@ -87,7 +87,12 @@ impl SchemeSettings {
                 reason: reason.to_string(),
             })
         };
-        for (name, v) in [("alpha", self.alpha), ("beta", self.beta), ("margin", self.margin), ("d_inner", self.d_inner)] {
+        for (name, v) in [
+            ("alpha", self.alpha),
+            ("beta", self.beta),
+            ("margin", self.margin),
+            ("d_inner", self.d_inner),
+        ] {
             if !(v.is_finite() && v >= 0.0) {
                 return bad(name, "must be finite and non-negative");
             }
@@ -126,7 +131,12 @@ pub fn tracking_rhs(
 /// Eq. 4/5 for one pair, normalised by `|r|`: writes `A_row = −nᵀ J_C` into `row` and
 /// returns `b_row = nᵀ Jdot_C dq`, so that the row reads `n · r̈_C ≥ 0`.
 #[allow(non_snake_case)]
-pub fn obstacle_row(normal: &Vector3<f64>, J_C: &Matrix3xX<f64>, jdot_c_dq: &Vector3<f64>, row: &mut [f64]) -> f64 {
+pub fn obstacle_row(
+    normal: &Vector3<f64>,
+    J_C: &Matrix3xX<f64>,
+    jdot_c_dq: &Vector3<f64>,
+    row: &mut [f64],
+) -> f64 {
     for (i, out) in row.iter_mut().enumerate() {
         *out = -normal.dot(&J_C.column(i));
     }

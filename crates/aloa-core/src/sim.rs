@@ -27,7 +27,12 @@ pub struct SimOptions {
 
 impl Default for SimOptions {
     fn default() -> Self {
-        Self { duration: None, dt: 1e-3, q0: None, dq0: None }
+        Self {
+            duration: None,
+            dt: 1e-3,
+            q0: None,
+            dq0: None,
+        }
     }
 }
 
@@ -99,7 +104,11 @@ impl Summary {
     }
     /// Steps whose status is not `Solved`.
     pub fn failed_steps(&self) -> usize {
-        self.status_counts.iter().filter(|(s, _)| !s.is_solved()).map(|(_, c)| c).sum()
+        self.status_counts
+            .iter()
+            .filter(|(s, _)| !s.is_solved())
+            .map(|(_, c)| c)
+            .sum()
     }
 }
 
@@ -120,15 +129,24 @@ pub fn simulate(
     let n = robot.dof();
     let dt = options.dt;
     if !(dt.is_finite() && dt > 0.0) {
-        return Err(AloaError::InvalidSetting { name: "dt", reason: "must be finite and positive".into() });
+        return Err(AloaError::InvalidSetting {
+            name: "dt",
+            reason: "must be finite and positive".into(),
+        });
     }
     let duration = options.duration.unwrap_or_else(|| path.duration());
     if !(duration.is_finite() && duration >= 0.0) {
-        return Err(AloaError::InvalidSetting { name: "duration", reason: "must be finite and non-negative".into() });
+        return Err(AloaError::InvalidSetting {
+            name: "duration",
+            reason: "must be finite and non-negative".into(),
+        });
     }
     let steps = (duration / dt).round();
     if steps > 1e8 {
-        return Err(AloaError::InvalidSetting { name: "duration", reason: format!("{steps} steps is more than 1e8") });
+        return Err(AloaError::InvalidSetting {
+            name: "duration",
+            reason: format!("{steps} steps is more than 1e8"),
+        });
     }
     let steps = steps as usize;
     let mut q = init(options.q0.as_deref(), robot.home().as_slice(), n, "q0")?;
@@ -188,10 +206,19 @@ pub fn simulate(
     Ok(tr)
 }
 
-fn init(given: Option<&[f64]>, default: &[f64], n: usize, what: &'static str) -> Result<Vec<f64>, AloaError> {
+fn init(
+    given: Option<&[f64]>,
+    default: &[f64],
+    n: usize,
+    what: &'static str,
+) -> Result<Vec<f64>, AloaError> {
     let v = given.unwrap_or(default);
     if v.len() != n {
-        return Err(AloaError::SizeMismatch { what, expected: n, got: v.len() });
+        return Err(AloaError::SizeMismatch {
+            what,
+            expected: n,
+            got: v.len(),
+        });
     }
     if !v.iter().all(|x| x.is_finite()) {
         return Err(AloaError::NotFinite { what });
@@ -240,20 +267,21 @@ impl Trajectory {
         if let Some(t0) = open {
             intervals.push((t0, self.t[rows - 1]));
         }
-        let violations = |data: &[f64], lo: &nalgebra::DVector<f64>, hi: &nalgebra::DVector<f64>| {
-            let mut v = LimitViolations::default();
-            for (idx, &x) in data.iter().enumerate() {
-                let i = idx % n;
-                let excess = (x - hi[i]).max(lo[i] - x);
-                if excess > v.worst_excess {
-                    v.worst_excess = excess;
+        let violations =
+            |data: &[f64], lo: &nalgebra::DVector<f64>, hi: &nalgebra::DVector<f64>| {
+                let mut v = LimitViolations::default();
+                for (idx, &x) in data.iter().enumerate() {
+                    let i = idx % n;
+                    let excess = (x - hi[i]).max(lo[i] - x);
+                    if excess > v.worst_excess {
+                        v.worst_excess = excess;
+                    }
+                    if excess > LIMIT_TOLERANCE || !x.is_finite() {
+                        v.count += 1;
+                    }
                 }
-                if excess > LIMIT_TOLERANCE || !x.is_finite() {
-                    v.count += 1;
-                }
-            }
-            v
-        };
+                v
+            };
         let mut max_jump: f64 = 0.0;
         for k in 1..rows {
             for i in 0..n {
@@ -262,8 +290,14 @@ impl Trajectory {
         }
         let mut iters = self.iterations.clone();
         iters.sort_unstable();
-        let pct = |p: f64| iters.get(((iters.len().saturating_sub(1)) as f64 * p).round() as usize).copied().unwrap_or(0);
-        let status_counts = StepStatus::ALL.map(|s| (s, self.status.iter().filter(|&&x| x == s).count()));
+        let pct = |p: f64| {
+            iters
+                .get(((iters.len().saturating_sub(1)) as f64 * p).round() as usize)
+                .copied()
+                .unwrap_or(0)
+        };
+        let status_counts =
+            StepStatus::ALL.map(|s| (s, self.status.iter().filter(|&&x| x == s).count()));
         Summary {
             steps: rows,
             max_error,
