@@ -106,25 +106,27 @@ pub(crate) fn apply_wt(problem: &QpProblem, dims: Dims, e: &[f64], t: &mut [f64]
     }
 }
 
-/// `P_Ω` of one component `i` of `y`.
-#[inline]
-pub(crate) fn project_component(problem: &QpProblem, dims: Dims, i: usize, v: f64) -> f64 {
-    if i < dims.n {
+/// `P_Ω` in place over the first `dims.len()` entries.
+pub(crate) fn project(problem: &QpProblem, dims: Dims, y: &mut [f64]) {
+    let (x, rest) = y[..dims.len()].split_at_mut(dims.n);
+    let bounds = problem.lower.iter().zip(problem.upper.iter());
+    for (xi, (l, u)) in x.iter_mut().zip(bounds) {
         // max/min rather than clamp: clamp panics on crossed bounds, which solvers reject
         // before iterating but must never turn into a panic.
-        v.min(problem.upper[i]).max(problem.lower[i])
-    } else if i < dims.n + dims.m {
-        v
-    } else {
-        v.max(0.0)
+        *xi = xi.min(*u).max(*l);
+    }
+    for nu in &mut rest[dims.m..] {
+        *nu = nu.max(0.0);
     }
 }
 
-/// `P_Ω` in place over the first `dims.len()` entries.
-pub(crate) fn project(problem: &QpProblem, dims: Dims, y: &mut [f64]) {
-    for (i, v) in y[..dims.len()].iter_mut().enumerate() {
-        *v = project_component(problem, dims, i, *v);
+/// `y ← P_Ω(y - t·v)` over the first `dims.len()` entries.
+pub(crate) fn step_and_project(problem: &QpProblem, dims: Dims, y: &mut [f64], t: f64, v: &[f64]) {
+    let len = dims.len();
+    for (yi, vi) in y[..len].iter_mut().zip(&v[..len]) {
+        *yi -= t * vi;
     }
+    project(problem, dims, y);
 }
 
 /// Fills `r = W y + q` and `e = e(y)`; returns `|e|₂²`.
@@ -136,11 +138,26 @@ pub(crate) fn natural_residual(
     e: &mut [f64],
 ) -> f64 {
     apply_w(problem, dims, y, r);
+    let Dims { n, m, .. } = dims;
+    let len = dims.len();
     let mut sq = 0.0;
-    for i in 0..dims.len() {
-        let ei = y[i] - project_component(problem, dims, i, y[i] - r[i]);
-        e[i] = ei;
-        sq += ei * ei;
+    let bounds = problem.lower.iter().zip(problem.upper.iter());
+    for (((ei, yi), ri), (l, u)) in e[..n].iter_mut().zip(&y[..n]).zip(&r[..n]).zip(bounds) {
+        *ei = yi - (yi - ri).min(*u).max(*l);
+        sq += *ei * *ei;
+    }
+    // y - (y - r) = r on the free block.
+    for (ei, ri) in e[n..n + m].iter_mut().zip(&r[n..n + m]) {
+        *ei = *ri;
+        sq += ri * ri;
+    }
+    for ((ei, yi), ri) in e[n + m..len]
+        .iter_mut()
+        .zip(&y[n + m..len])
+        .zip(&r[n + m..len])
+    {
+        *ei = yi - (yi - ri).max(0.0);
+        sq += *ei * *ei;
     }
     sq
 }

@@ -390,10 +390,11 @@ impl PcSolver {
             if !(rho.is_finite() && rho > 0.0) {
                 return self.numerical_error(len);
             }
-            for i in 0..len {
-                let phi = self.t[i] + self.r[i];
-                self.y[i] = kkt::project_component(problem, dims, i, self.y[i] - rho * phi);
+            // phi = Wᵀe + W y + q, then y ← P_Ω(y - rho·phi).
+            for (ti, ri) in self.t[..len].iter_mut().zip(&self.r[..len]) {
+                *ti += ri;
             }
+            kkt::step_and_project(problem, dims, &mut self.y, rho, &self.t);
             iter += 1;
             self.stats.projection_steps = iter;
             e2 = kkt::natural_residual(problem, dims, &self.y, &mut self.r, &mut self.e);
