@@ -55,7 +55,7 @@ impl ClarabelOracle {
         }
     }
 
-    /// Sets Clarabel's gap and feasibility tolerances (default `ORACLE_TOL`).
+    /// Sets Clarabel's gap and feasibility tolerances (default `1e-12`).
     pub fn with_tolerance(mut self, tol: f64) -> Self {
         self.tol = tol;
         self
