@@ -1,6 +1,7 @@
-//! QP stage: the warm-started eq.-19 solver against Clarabel on a seeded, slowly varying
-//! QP sequence that mimics a control run (n = 8, 3 equalities, 0–6 keyed rows switching
-//! on and off, breathing bounds; see `tests/common`).
+//! QP stage: the warm-started eq.-19 solver against Clarabel on the QPs recorded along the
+//! paper's fig3 and fig7 ALOA runs at dt = 1 ms (10 001 QPs each, from
+//! `Controller::last_qp`), and on a seeded synthetic sequence that mimics a control run
+//! (n = 8, 3 equalities, 0–6 keyed rows switching on and off; see `tests/common`).
 //!
 //! Besides criterion's per-solve timings (one solve per criterion iteration, walking the
 //! periodic sequence, so every solve is warm-started from the previous QP), it prints the
@@ -14,7 +15,9 @@ mod common;
 use std::hint::black_box;
 use std::time::Instant;
 
-use aloa::{ClarabelOracle, PcSettings, PcSolver, QpProblem, QpStatus};
+use aloa::{
+    scenario, ClarabelOracle, Controller, Path, PcSettings, PcSolver, QpProblem, QpStatus, Robot,
+};
 use criterion::{criterion_group, criterion_main, Criterion};
 
 const STEPS: usize = 2000;
@@ -33,6 +36,29 @@ fn describe<T: Copy + PartialOrd + std::fmt::Debug>(name: &str, mut v: Vec<T>) -
         v[v.len() - 1]
     );
     med
+}
+
+/// The QPs of a scenario's run at dt = 1 ms, in step order.
+fn recorded_sequence(name: &str) -> Vec<QpProblem> {
+    let robot = Robot::pa10();
+    let sc = scenario(name).unwrap();
+    let path = sc.path.curve();
+    let mut ctrl = Controller::new(&robot, &sc.obstacle.scene(), sc.settings()).unwrap();
+    let (mut q, mut dq) = (robot.home().as_slice().to_vec(), vec![0.0; robot.dof()]);
+    let start = ctrl.kinematics_at(&q).tip_position();
+    let dt = 1e-3;
+    let mut seq = Vec::with_capacity(10_001);
+    for k in 0..=10_000 {
+        let p = path.evaluate(k as f64 * dt, &start);
+        ctrl.step(&q, &dq, &p.r, &p.dr, &p.ddr).unwrap();
+        seq.push(ctrl.last_qp().clone());
+        let ddq = ctrl.ddq();
+        for i in 0..q.len() {
+            q[i] += dq[i] * dt + 0.5 * ddq[i] * dt * dt;
+            dq[i] += ddq[i] * dt;
+        }
+    }
+    seq
 }
 
 /// One timed pass over the sequence with each solver, after a warm-up pass.
@@ -112,13 +138,37 @@ fn report(seq: &[QpProblem]) {
 }
 
 fn bench_qp(c: &mut Criterion) {
-    let seq = common::control_like_sequence(SEED, STEPS);
-    report(&seq);
-
     let mut group = c.benchmark_group("qp");
+    for name in ["fig3", "fig7"] {
+        let seq = recorded_sequence(name);
+        println!("== {name}, dt = 1 ms");
+        report(&seq);
+        let mut pc = PcSolver::for_problem(&seq[0], PcSettings::default()).unwrap();
+        let mut i = 0;
+        group.bench_function(format!("pc_warm_{name}"), |b| {
+            b.iter(|| {
+                let info = pc.solve(black_box(&seq[i]));
+                i = (i + 1) % seq.len();
+                info
+            })
+        });
+        let mut oracle = ClarabelOracle::for_problem(&seq[0]);
+        let mut j = 0;
+        group.bench_function(format!("clarabel_{name}"), |b| {
+            b.iter(|| {
+                let info = oracle.solve(black_box(&seq[j]));
+                j = (j + 1) % seq.len();
+                info
+            })
+        });
+    }
+
+    let seq = common::control_like_sequence(SEED, STEPS);
+    println!("== synthetic control-like sequence");
+    report(&seq);
     let mut pc = PcSolver::for_problem(&seq[0], PcSettings::default()).unwrap();
     let mut i = 0;
-    group.bench_function("pc_warm", |b| {
+    group.bench_function("pc_warm_synthetic", |b| {
         b.iter(|| {
             let info = pc.solve(black_box(&seq[i]));
             i = (i + 1) % seq.len();
@@ -127,7 +177,7 @@ fn bench_qp(c: &mut Criterion) {
     });
     let mut oracle = ClarabelOracle::for_problem(&seq[0]);
     let mut j = 0;
-    group.bench_function("clarabel", |b| {
+    group.bench_function("clarabel_synthetic", |b| {
         b.iter(|| {
             let info = oracle.solve(black_box(&seq[j]));
             j = (j + 1) % seq.len();
