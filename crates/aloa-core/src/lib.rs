@@ -22,7 +22,7 @@
 //! | [`controller`] | `step()`: one control tick |
 //! | [`path`] | desired tip paths with exact derivatives |
 //! | [`sim`] | whole-trajectory simulation and its summary |
-//! | [`scenario`] | the paper's eight scenarios |
+//! | [`scenario`](mod@scenario) | the paper's eight scenarios |
 //! | [`error`] | set-up errors |
 //!
 //! ```
