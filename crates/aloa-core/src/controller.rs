@@ -15,7 +15,10 @@
 
 use crate::distance::{DistanceData, LinkCapsule, Scene};
 use crate::error::AloaError;
-use crate::kinematics::{forward_kinematics, point_bias_acceleration, point_jacobian, tip_bias_acceleration, tip_jacobian};
+use crate::kinematics::{
+    forward_kinematics, point_bias_acceleration, point_jacobian, tip_bias_acceleration,
+    tip_jacobian,
+};
 use crate::qp::{PcSettings, QpProblem, QpSolver, QpSolverKind, QpStatus};
 use crate::robot::{LinkGeometry, Robot};
 use crate::scheme::{joint_bounds, obstacle_row, tracking_rhs, Scheme, SchemeSettings};
@@ -171,6 +174,7 @@ pub struct Controller {
     solver: QpSolver,
     relaxed: QpProblem,
     relaxed_solver: QpSolver,
+    relaxed_row: Vec<f64>,
     jacobian: Matrix3xX<f64>,
     point_jacobian: Matrix3xX<f64>,
     row: Vec<f64>,
@@ -179,17 +183,26 @@ pub struct Controller {
 
 impl Controller {
     /// A controller with the paper's link model (segments between chain points).
-    pub fn new(robot: &Robot, scene: &Scene, settings: ControllerSettings) -> Result<Self, AloaError> {
+    pub fn new(
+        robot: &Robot,
+        scene: &Scene,
+        settings: ControllerSettings,
+    ) -> Result<Self, AloaError> {
         Self::with_links(robot, scene, LinkGeometry::segments(robot), settings)
     }
 
     /// A controller checking the given link shapes against the scene.
-    pub fn with_links(robot: &Robot, scene: &Scene, links: LinkGeometry, settings: ControllerSettings) -> Result<Self, AloaError> {
+    pub fn with_links(
+        robot: &Robot,
+        scene: &Scene,
+        links: LinkGeometry,
+        settings: ControllerSettings,
+    ) -> Result<Self, AloaError> {
         settings.validate()?;
         let n = robot.dof();
         let max_rows = links.len() * scene.len();
         let solver = QpSolver::new(settings.solver, n, 3, max_rows, settings.pc)?;
-        let relaxed_solver = QpSolver::new(settings.solver, n, 0, max_rows, settings.pc)?;
+        let relaxed_solver = QpSolver::new(settings.solver, n + 3, 3, max_rows, settings.pc)?;
         let mut qp = QpProblem::new(n, 3, max_rows);
         qp.Q.fill_with_identity(); // eq. 14: Q = I, p = 0
         qp.p.fill(0.0);
@@ -198,12 +211,16 @@ impl Controller {
             scene: scene.clone(),
             kin: KinematicsData::new(robot),
             distances: DistanceData::new(links.len(), scene),
-            capsules: vec![LinkCapsule::segment(Default::default(), Default::default()); links.len()],
+            capsules: vec![
+                LinkCapsule::segment(Default::default(), Default::default());
+                links.len()
+            ],
             links,
             settings,
             qp,
             solver,
-            relaxed: QpProblem::new(n, 0, max_rows),
+            relaxed: QpProblem::new(n + 3, 3, max_rows),
+            relaxed_row: vec![0.0; n + 3],
             relaxed_solver,
             jacobian: Matrix3xX::zeros(n),
             point_jacobian: Matrix3xX::zeros(n),
@@ -254,7 +271,12 @@ impl Controller {
     pub fn kinematics_at(&mut self, q: &[f64]) -> &KinematicsData {
         let n = self.robot.dof();
         let zero = DVector::zeros(n);
-        forward_kinematics(&self.robot, &mut self.kin, nalgebra::DVectorView::from_slice(q, n), zero.as_view());
+        forward_kinematics(
+            &self.robot,
+            &mut self.kin,
+            nalgebra::DVectorView::from_slice(q, n),
+            zero.as_view(),
+        );
         &self.kin
     }
 
@@ -275,11 +297,22 @@ impl Controller {
     ///
     /// # Performance
     /// No allocation with the eq.-19 solver.
-    pub fn step(&mut self, q: &[f64], dq: &[f64], r: &Vector3<f64>, dr: &Vector3<f64>, ddr: &Vector3<f64>) -> Result<StepOutput, AloaError> {
+    pub fn step(
+        &mut self,
+        q: &[f64],
+        dq: &[f64],
+        r: &Vector3<f64>,
+        dr: &Vector3<f64>,
+        ddr: &Vector3<f64>,
+    ) -> Result<StepOutput, AloaError> {
         let n = self.robot.dof();
         for (what, v) in [("q", q), ("dq", dq)] {
             if v.len() != n {
-                return Err(AloaError::SizeMismatch { what, expected: n, got: v.len() });
+                return Err(AloaError::SizeMismatch {
+                    what,
+                    expected: n,
+                    got: v.len(),
+                });
             }
         }
         let mut out = StepOutput {
@@ -291,7 +324,12 @@ impl Controller {
             tracking_error: f64::NAN,
         };
         let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
-        if !(finite(q) && finite(dq) && finite(r.as_slice()) && finite(dr.as_slice()) && finite(ddr.as_slice())) {
+        if !(finite(q)
+            && finite(dq)
+            && finite(r.as_slice())
+            && finite(dr.as_slice())
+            && finite(ddr.as_slice()))
+        {
             out.status = StepStatus::InvalidInput;
             self.brake(dq);
             return Ok(out);
@@ -320,7 +358,11 @@ impl Controller {
             Scheme::Aloa => c.d_outer,
             Scheme::Man => 0.0,
         };
-        if self.distances.compute(&self.scene, &self.capsules, cutoff).is_err() {
+        if self
+            .distances
+            .compute(&self.scene, &self.capsules, cutoff)
+            .is_err()
+        {
             // Only non-finite link geometry gets here, i.e. a broken state.
             out.status = StepStatus::NumericalError;
             self.brake(dq);
@@ -341,7 +383,8 @@ impl Controller {
         self.qp.lower.fill(f64::NEG_INFINITY);
         self.qp.upper.fill(f64::INFINITY);
         let j = &self.jacobian;
-        let jjt: Matrix3<f64> = j * j.transpose();
+        // J Jᵀ as a sum of column outer products: `j.transpose()` would allocate.
+        let jjt: Matrix3<f64> = j.column_iter().map(|c| c * c.transpose()).sum();
         match jjt.cholesky() {
             Some(ch) => {
                 let lambda = ch.solve(&Vector3::from_column_slice(self.qp.d.as_slice()));
@@ -358,12 +401,24 @@ impl Controller {
         }
     }
 
-    fn solve_aloa(&mut self, out: &mut StepOutput, qv: nalgebra::DVectorView<f64>, dqv: nalgebra::DVectorView<f64>, dq: &[f64]) {
+    fn solve_aloa(
+        &mut self,
+        out: &mut StepOutput,
+        qv: nalgebra::DVectorView<f64>,
+        dqv: nalgebra::DVectorView<f64>,
+        dq: &[f64],
+    ) {
         self.qp.clear_inequalities();
         let n_obstacles = self.scene.len() as u64;
         for pair in self.distances.pairs() {
             let body = self.links.shapes()[pair.link].body;
-            point_jacobian(&self.robot, &self.kin, body, &pair.link_point, &mut self.point_jacobian);
+            point_jacobian(
+                &self.robot,
+                &self.kin,
+                body,
+                &pair.link_point,
+                &mut self.point_jacobian,
+            );
             let bias = point_bias_acceleration(&self.kin, body, &pair.link_point);
             let b = obstacle_row(&pair.normal, &self.point_jacobian, &bias, &mut self.row);
             // The key names the pair, so the solver can carry its dual across steps.
@@ -372,7 +427,14 @@ impl Controller {
             let _ = self.qp.push_inequality(&self.row, b, key);
         }
         out.active_pairs = self.qp.n_ineq;
-        joint_bounds(&self.settings.coefficients, self.robot.limits(), qv, dqv, &mut self.qp.lower, &mut self.qp.upper);
+        joint_bounds(
+            &self.settings.coefficients,
+            self.robot.limits(),
+            qv,
+            dqv,
+            &mut self.qp.lower,
+            &mut self.qp.upper,
+        );
         let info = self.solver.solve(&self.qp);
         out.iterations = info.iterations;
         out.residual = info.residual;
@@ -391,26 +453,33 @@ impl Controller {
         self.brake(dq);
     }
 
-    /// The relaxed QP of [`Fallback::RelaxTracking`]: `Q = I + ρ JᵀJ`, `p = −ρ Jᵀd`, the
-    /// same rows and bounds, no equality. Returns `true` (and sets `ddq`) if solved.
+    /// The relaxed QP of [`Fallback::RelaxTracking`], `min ½|x|² + ½ρ|J x − d|²` under the
+    /// same rows and bounds, posed with a scaled slack `s = √ρ (J x − d)` as
+    /// `min ½|x|² + ½|s|²` s.t. `J x − s/√ρ = d`: the same optimum, but `Q = I` keeps it as
+    /// well conditioned for eq. 19 as the step's own QP. Returns `true` (and sets `ddq`) if
+    /// solved.
     fn solve_relaxed(&mut self, out: &mut StepOutput) -> bool {
-        let rho = self.settings.relax_weight;
+        let n = self.robot.dof();
+        let inv_sqrt_rho = 1.0 / self.settings.relax_weight.sqrt();
         let (qp, rx) = (&self.qp, &mut self.relaxed);
-        rx.Q.fill_with_identity();
-        rx.Q.gemm_tr(rho, &qp.J, &qp.J, 1.0);
-        rx.p.gemv_tr(-rho, &qp.J, &qp.d, 0.0);
-        rx.lower.copy_from(&qp.lower);
-        rx.upper.copy_from(&qp.upper);
+        rx.J.fill(0.0);
+        rx.J.view_mut((0, 0), (3, n)).copy_from(&qp.J);
+        for i in 0..3 {
+            rx.J[(i, n + i)] = -inv_sqrt_rho;
+        }
+        rx.d.copy_from(&qp.d);
+        rx.lower.rows_mut(0, n).copy_from(&qp.lower);
+        rx.upper.rows_mut(0, n).copy_from(&qp.upper);
         rx.clear_inequalities();
         for k in 0..qp.n_ineq {
-            for (i, v) in self.row.iter_mut().enumerate() {
-                *v = qp.A[(k, i)];
+            for (i, v) in self.relaxed_row.iter_mut().enumerate() {
+                *v = if i < n { qp.A[(k, i)] } else { 0.0 };
             }
-            let _ = rx.push_inequality(&self.row, qp.b[k], qp.row_keys[k]);
+            let _ = rx.push_inequality(&self.relaxed_row, qp.b[k], qp.row_keys[k]);
         }
         let info = self.relaxed_solver.solve(rx);
         out.iterations += info.iterations;
-        let x = self.relaxed_solver.x();
+        let x = &self.relaxed_solver.x()[..n];
         if info.status.is_solved() && x.iter().all(|v| v.is_finite()) {
             self.ddq.copy_from_slice(x);
             out.residual = info.residual;
