@@ -33,15 +33,14 @@ pub fn value_error(name: &str, what: impl std::fmt::Display) -> PyErr {
 
 /// The Python exception for a core set-up error.
 pub fn from_core(e: CoreError) -> PyErr {
-    let msg = e.to_string();
-    #[allow(unreachable_patterns)] // the core may grow variants: they default to AloaError
     match e {
-        CoreError::Urdf(_) => UrdfError::new_err(msg),
+        CoreError::Urdf(e) => from_urdf(e),
+        CoreError::Qp(e) => from_qp(e),
+        CoreError::Scene(e) => from_scene(e),
         CoreError::SizeMismatch { .. }
         | CoreError::NotFinite { .. }
-        | CoreError::InvalidSetting { .. } => PyValueError::new_err(msg),
-        CoreError::IndexOutOfRange { .. } => PyIndexError::new_err(msg),
-        _ => AloaError::new_err(msg),
+        | CoreError::InvalidSetting { .. } => PyValueError::new_err(e.to_string()),
+        CoreError::IndexOutOfRange { .. } => PyIndexError::new_err(e.to_string()),
     }
 }
 
