@@ -114,6 +114,19 @@ def _expectations(name: str, scheme: str, summary: dict[str, Any]) -> list[str]:
     return failed
 
 
+def _warnings(summary: dict[str, Any]) -> list[str]:
+    """What a run did that the paper does not show but that is no failed expectation."""
+    counts = summary["status_counts"]
+    relaxed = counts.get("relaxed", 0)
+    braked = summary["failed_steps"] - relaxed
+    notes = []
+    if braked:
+        notes.append(f"{braked} steps unsolved, braking")
+    if relaxed:
+        notes.append(f"{relaxed} steps relaxed")
+    return notes
+
+
 def _row(rec: dict[str, Any]) -> list[str]:
     """One line of the table, in the order of HEADER."""
     paper_err = rec["paper_max_error"]
@@ -142,7 +155,10 @@ def _row(rec: dict[str, Any]) -> list[str]:
             f"{s['iterations_median']}/{s['iterations_p99']}/{s['iterations_max']}",
             f"{s['wall_time_s']:.2f}",
         ]
-    cells.append("ok" if rec["ok"] else "FAIL: " + "; ".join(rec["failed"]))
+    check = "ok" if rec["ok"] else "FAIL: " + "; ".join(rec["failed"])
+    if rec.get("warnings"):
+        check += " (" + "; ".join(rec["warnings"]) + ")"
+    cells.append(check)
     return cells
 
 
@@ -215,6 +231,7 @@ def reproduce(out: str, dt: float, names: Sequence[str] | None = None) -> int:
             "error": None,
             "ok": False,
             "failed": [],
+            "warnings": [],
         }
         start = time.perf_counter()
         try:
@@ -222,6 +239,7 @@ def reproduce(out: str, dt: float, names: Sequence[str] | None = None) -> int:
             summary = traj.summary()
             rec["summary"] = summary
             rec["failed"] = _expectations(sc.name, sc.scheme, summary)
+            rec["warnings"] = _warnings(summary)
             png = os.path.join(out, f"{sc.name}.png")
             title = f"{sc.name}: {sc.scheme.upper()}, {sc.path}, {sc.obstacle} obstacle"
             note = _plot(traj, png, title)

@@ -109,7 +109,7 @@ def figure(traj: Trajectory, title: str | None = None, every: float = 0.5) -> Fi
     summary = traj.summary()
 
     fig = Figure(figsize=(17, 9.5), layout="constrained")
-    grid = fig.add_gridspec(2, 3)
+    grid = fig.add_gridspec(2, 3, width_ratios=(1.3, 1, 1))
     ax3 = fig.add_subplot(grid[0, 0], projection="3d")
 
     # (a) stick figures every `every` seconds, coloured by time.
@@ -138,6 +138,16 @@ def figure(traj: Trajectory, title: str | None = None, every: float = 0.5) -> Fi
     ax3.set_zlabel("z (m)")
     ax3.view_init(elev=20, azim=-60)
     ax3.legend(loc="upper left", fontsize=8)
+    ax3.locator_params(nbins=5)
+    times = fig.colorbar(
+        _matplotlib().cm.ScalarMappable(
+            norm=_matplotlib().colors.Normalize(t[0], t[-1]), cmap=cmap
+        ),
+        ax=ax3,
+        shrink=0.5,
+        pad=0.04,
+    )
+    times.set_label("stick figure time (s)")
     ax3.set_title(f"(a) motion (stick figure every {every:g} s)")
 
     # (b) tip error.
