@@ -24,6 +24,7 @@
 //! the KKT conditions), so their answers compare in one metric.
 
 mod dense;
+mod dual;
 mod error;
 mod kkt;
 mod oracle;

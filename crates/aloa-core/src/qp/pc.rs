@@ -60,6 +60,7 @@
 //! Everything is allocated in [`PcSolver::new`]; [`PcSolver::solve`] allocates nothing.
 
 use super::dense::{lu_factor, lu_solve};
+use super::dual::{DualActiveSet, DualOutcome};
 use super::kkt::{self, Dims};
 use super::{QpError, QpInfo, QpProblem, QpStatus};
 
@@ -141,6 +142,8 @@ pub struct PcStats {
     pub projection_steps: u32,
     /// Active-set KKT solves.
     pub polish_solves: u32,
+    /// Constraint additions and drops of the dual active-set method (module docs).
+    pub dual_steps: u32,
 }
 
 /// Regularization of the active-set KKT solve, relative to the largest entry of the
@@ -201,6 +204,8 @@ pub struct PcSolver {
     res: Vec<f64>,
     /// Farkas certificate work vector (n).
     cert: Vec<f64>,
+    /// The exact fallback of the polish (module docs).
+    dual: DualActiveSet,
     stats: PcStats,
 }
 
@@ -253,6 +258,7 @@ impl PcSolver {
             sol: v(),
             res: v(),
             cert: vec![0.0; n],
+            dual: DualActiveSet::new(n, m_eq, max_ineq),
             stats: PcStats::default(),
         })
     }
@@ -317,7 +323,11 @@ impl PcSolver {
     fn finish(&self, status: QpStatus, residual: f64) -> QpInfo {
         QpInfo {
             status,
-            iterations: self.stats.projection_steps + self.stats.polish_solves,
+            iterations: self
+                .stats
+                .projection_steps
+                .saturating_add(self.stats.polish_solves)
+                .saturating_add(self.stats.dual_steps),
             residual,
         }
     }
@@ -363,6 +373,7 @@ impl PcSolver {
         // failing, so a hard solve spends its time mostly in eq.-19 steps.
         let mut interval = s.polish_every;
         let mut next_polish = s.polish_every;
+        let mut dual_tried = false;
         while iter < s.max_iter {
             // One eq.-19 step from y, where r = W y + q and e = e(y) are current.
             kkt::apply_wt(problem, dims, &self.e, &mut self.t);
@@ -399,6 +410,17 @@ impl PcSolver {
             if s.polish && iter == next_polish {
                 if let Some(ec2) = self.polish(problem, dims) {
                     return self.finish(QpStatus::Solved, ec2.sqrt());
+                }
+                if !dual_tried {
+                    dual_tried = true;
+                    match self.dual_solve(problem, dims) {
+                        Some(QpStatus::Solved) => {
+                            let ec2 = self.e[..len].iter().map(|v| v * v).sum::<f64>();
+                            return self.finish(QpStatus::Solved, ec2.sqrt());
+                        }
+                        Some(status) => return self.finish(status, e2.sqrt()),
+                        None => {}
+                    }
                 }
                 interval = interval
                     .saturating_mul(2)
@@ -523,6 +545,101 @@ impl PcSolver {
         self.tried_row_on[..k].copy_from_slice(&self.row_on[..k]);
         self.tried_valid = true;
         None
+    }
+
+    /// The exact fallback: the dual active-set method, warm-started from the active set
+    /// read off the iterate. `Some(Solved)` when its optimum (or the KKT solve on its
+    /// active set) passes `|e(y)|₂ ≤ tol`, which then is the iterate; `Some(Infeasible)`
+    /// when its Farkas combination passes [`farkas`]; `None` otherwise (the iterate is
+    /// left as it was).
+    fn dual_solve(&mut self, problem: &QpProblem, dims: Dims) -> Option<QpStatus> {
+        let Dims { n, m, k, .. } = dims;
+        let len = dims.len();
+        let tol = self.settings.tol;
+        self.classify(problem, dims, false);
+        self.dual.clear_preferences();
+        for i in 0..n {
+            match self.bound[i] {
+                Bound::Lower => self.dual.prefer(m + k + i),
+                Bound::Upper => self.dual.prefer(m + k + n + i),
+                Bound::Free => {}
+            }
+        }
+        for j in 0..k {
+            if self.row_on[j] {
+                self.dual.prefer(m + j);
+            }
+        }
+        // Each step adds or drops one of m + k + 2n constraints; the method is finite,
+        // and a cap this generous only guards against rounding-induced cycling.
+        let cap = 8 * (m + k + 2 * n) as u32 + 16;
+        let outcome = self.dual.solve(problem, dims, 1e-3 * tol, cap);
+        self.stats.dual_steps = self.stats.dual_steps.saturating_add(self.dual.steps);
+        match outcome {
+            DualOutcome::Optimal => {
+                // y = [x; mu; nu] from its multipliers (mu = u on J x = d, nu = u on
+                // A x ≤ b, with the signs of SPEC §2), then the same test as any iterate.
+                self.yc[..len].fill(0.0);
+                self.yc[..n].copy_from_slice(self.dual.x());
+                self.bound.fill(Bound::Free);
+                self.row_on[..k].fill(false);
+                let (act, u) = self.dual.active_set();
+                for (&c, &uc) in act.iter().zip(u) {
+                    if c < m + k {
+                        self.yc[n + c] = uc;
+                    }
+                    if c >= m && c < m + k {
+                        self.row_on[c - m] = true;
+                    } else if c >= m + k && c < m + k + n {
+                        self.bound[c - m - k] = Bound::Lower;
+                    } else if c >= m + k + n {
+                        self.bound[c - m - k - n] = Bound::Upper;
+                    }
+                }
+                if self.accept_candidate(problem, dims) {
+                    return Some(QpStatus::Solved);
+                }
+                // Rounding in the updates can leave the residual just above tol; the KKT
+                // solve with refinement on the same active set removes it.
+                self.stats.polish_solves = self.stats.polish_solves.saturating_add(1);
+                if self.solve_active_set(problem, dims) && self.accept_candidate(problem, dims) {
+                    return Some(QpStatus::Solved);
+                }
+                None
+            }
+            DualOutcome::Infeasible => {
+                let lambda = self.dual.certificate();
+                self.yc[..len].fill(0.0);
+                self.yc[n..n + m + k].copy_from_slice(&lambda[..m + k]);
+                let proved = farkas(
+                    problem,
+                    dims,
+                    &self.yc,
+                    None,
+                    &mut self.cert,
+                    self.settings.infeasibility_tol,
+                );
+                proved.then_some(QpStatus::Infeasible)
+            }
+            DualOutcome::Failed => None,
+        }
+    }
+
+    /// Projects the candidate `yc` onto Ω and makes it the iterate if it passes
+    /// `|e(y)|₂ ≤ tol`.
+    fn accept_candidate(&mut self, problem: &QpProblem, dims: Dims) -> bool {
+        let len = dims.len();
+        let tol2 = self.settings.tol * self.settings.tol;
+        self.yp[..len].copy_from_slice(&self.yc[..len]);
+        kkt::project(problem, dims, &mut self.yp);
+        let ep2 = kkt::natural_residual(problem, dims, &self.yp, &mut self.rp, &mut self.ep);
+        if ep2 <= tol2 {
+            self.y[..len].copy_from_slice(&self.yp[..len]);
+            self.r[..len].copy_from_slice(&self.rp[..len]);
+            self.e[..len].copy_from_slice(&self.ep[..len]);
+            return true;
+        }
+        false
     }
 
     /// Solves the KKT system of the QP with the classified bounds fixed and the classified
