@@ -26,9 +26,45 @@
 //! 4. accepts the candidate only if its own `|e(y)|₂ ≤ tol` — the full KKT test of SPEC §2:
 //!    primal feasibility, dual signs, complementarity; if not, re-reads the active set from
 //!    the candidate and repeats (a primal–dual active-set step), up to `polish_max_steps`;
-//! 5. otherwise runs eq.-19 steps and retries from the current iterate after
-//!    `polish_every` steps, the interval doubling after each failed retry (up to 64×),
-//!    and skipping a retry whose active set was already tried.
+//! 5. otherwise runs eq.-19 steps and retries after `polish_every` steps: the first retry
+//!    runs the exact engine below, warm-started from the active set read off the current
+//!    iterate; later ones (if the engine had no verified answer) guess again from the
+//!    iterate as in 2–4, the interval doubling after each failed retry (up to 64×), and
+//!    skipping a retry whose active set was already tried.
+//!
+//! # The exact engine
+//!
+//! Steps 2–5 guess active sets; they are fast when the guess is nearly right (the common
+//! case: one KKT solve per control tick) but have no bound on the guesses they need. Two
+//! QPs of the fig8 run showed where that fails: an infeasible step QP, on which eq. 19 needs
+//! ~10⁵ steps before its duals diverge far enough to certify infeasibility, and the
+//! relaxed fallback QP, whose optimum has a large dual (`nu ≈ 46`) on one of two nearly
+//! parallel obstacle rows — eq. 19 contracts along that direction at a rate of order the
+//! rows' angle, and a guessed active set rarely lands on the right one of the pair, so
+//! the solve took ~7·10⁴ steps and ~900 KKT solves (pure eq. 19: no convergence in
+//! 2·10⁶ steps).
+//!
+//! The engine is the Goldfarb–Idnani dual active-set method ([`dual`](super::dual), the
+//! algorithm of quadprog). It needs `Q` positive definite (`Q = I` in eq. 14 and in the
+//! relaxed QP; for a singular `Q` it declines and eq. 19 carries on alone). It treats the
+//! equalities as always active and each finite bound as a one-sided constraint, starts
+//! from the unconstrained minimum and adds violated constraints one at a time, dropping
+//! any whose multiplier would turn negative; the dual objective rises with each addition,
+//! so no active set repeats and it ends after finitely many steps (a handful on these
+//! problems, n ≤ 11, ≤ 30 constraints). Its outcome is used only if it passes a check
+//! independent of the engine:
+//!
+//! - an optimum becomes `y = [x; mu; nu]` (its multipliers, signs of SPEC §2) and must pass
+//!   `|e(y)|₂ ≤ tol`; if rounding leaves it just above, one KKT solve with refinement on
+//!   the engine's active set (step 3) must pass instead;
+//! - a violated constraint whose normal is a non-positive combination of the active ones
+//!   gives Farkas multipliers, which must pass the same certificate test as eq. 19's
+//!   diverging duals (below) before the solve reports `Infeasible`.
+//!
+//! Otherwise eq. 19 simply continues, so the engine can save time but never changes what
+//! an answer means. It runs after eq. 19 has had `polish_every` steps, not instead of them:
+//! on the paper's runs the warm-started guess of step 2 almost always succeeds, and the
+//! engine is the bounded fallback for the few ticks where it does not.
 //!
 //! A candidate is never trusted for having come out of a linear solve: it is returned only
 //! after passing the same test as a plain eq.-19 iterate, so the answer is the QP's optimum
@@ -53,11 +89,20 @@
 //! certificate: `(mu, nu ≥ 0)` with
 //! `min over the box of (Aᵀnu - Jᵀmu)ᵀx + muᵀd - nuᵀb > 0`, which no feasible point allows.
 //! An infeasible QP makes eq. 19 drift off along such a direction, so the test fires;
-//! when it does not, the solve ends at the cap with `MaxIterations`.
+//! with `polish` on, the exact engine usually supplies a certificate much sooner (it is
+//! checked by the same test). When neither fires, the solve ends at the cap with
+//! `MaxIterations`.
 //!
 //! # Performance
 //!
 //! Everything is allocated in [`PcSolver::new`]; [`PcSolver::solve`] allocates nothing.
+//!
+//! Measured on the fig3 QP sequence at dt = 1 ms (10 001 warm-started solves, release
+//! build): one KKT solve per QP at the median and the p99, about 2.3 µs median and
+//! 2.8 µs p99 per QP; the engine never runs there. On the 16 fig8 ticks at dt = 10 ms
+//! where the step QP is infeasible, the step QP and the relaxed QP together take 26
+//! iterations at the median and 51 at most, ~35 µs per tick (formerly ~2·10⁴ per QP,
+//! the cap, and 2 relaxed QPs failed outright).
 
 use super::dense::{lu_factor, lu_solve};
 use super::dual::{DualActiveSet, DualOutcome};
@@ -71,8 +116,8 @@ pub struct PcSettings {
     pub tol: f64,
     /// Cap on eq.-19 projection steps per solve. Default `100_000`.
     pub max_iter: u32,
-    /// Accelerate with verified active-set solves (module docs). `false` runs the paper's
-    /// eq.-19 iteration alone. Default `true`.
+    /// Accelerate with verified active-set solves and the exact dual active-set engine
+    /// (module docs). `false` runs the paper's eq.-19 iteration alone. Default `true`.
     pub polish: bool,
     /// Eq.-19 steps before the first active-set retry; the interval doubles after each
     /// failed retry, up to 64 times this. Default `10`.
@@ -408,9 +453,9 @@ impl PcSolver {
                 self.y_ref[..len].copy_from_slice(&self.y[..len]);
             }
             if s.polish && iter == next_polish {
-                if let Some(ec2) = self.polish(problem, dims) {
-                    return self.finish(QpStatus::Solved, ec2.sqrt());
-                }
+                // The first retry runs the exact engine (cheaper than a round of guessed
+                // KKT solves and bounded); later retries, if it had no verified answer,
+                // go back to guessing from the eq.-19 iterate.
                 if !dual_tried {
                     dual_tried = true;
                     match self.dual_solve(problem, dims) {
@@ -421,6 +466,8 @@ impl PcSolver {
                         Some(status) => return self.finish(status, e2.sqrt()),
                         None => {}
                     }
+                } else if let Some(ec2) = self.polish(problem, dims) {
+                    return self.finish(QpStatus::Solved, ec2.sqrt());
                 }
                 interval = interval
                     .saturating_mul(2)
