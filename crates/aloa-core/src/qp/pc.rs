@@ -101,8 +101,9 @@
 //! build): one KKT solve per QP at the median and the p99, about 2.3 µs median and
 //! 2.8 µs p99 per QP; the engine never runs there. On the 16 fig8 ticks at dt = 10 ms
 //! where the step QP is infeasible, the step QP and the relaxed QP together take 26
-//! iterations at the median and 51 at most, ~35 µs per tick (formerly ~2·10⁴ per QP,
-//! the cap, and 2 relaxed QPs failed outright).
+//! iterations at the median and 51 at most, ~35 µs per tick. Before the engine, the
+//! step QP ran into the 2·10⁴ cap there, and from tick 409 the relaxed QP did too, so
+//! the arm braked off the reference trajectory: 158 unsolved ticks of ~12 ms each.
 
 use super::dense::{lu_factor, lu_solve};
 use super::dual::{DualActiveSet, DualOutcome};
