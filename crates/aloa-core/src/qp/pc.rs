@@ -322,6 +322,16 @@ impl PcSolver {
         &self.settings
     }
 
+    /// Replaces the settings; the warm start is kept.
+    ///
+    /// # Errors
+    /// [`QpError::InvalidSetting`] if `settings` do not validate (nothing changes then).
+    pub fn set_settings(&mut self, settings: PcSettings) -> Result<(), QpError> {
+        settings.validate()?;
+        self.settings = settings;
+        Ok(())
+    }
+
     /// Forgets the warm start: the next solve starts from `y = 0` (projected onto Ω).
     pub fn reset(&mut self) {
         self.y.fill(0.0);
@@ -434,10 +444,11 @@ impl PcSolver {
             if !(rho.is_finite() && rho > 0.0) {
                 return self.numerical_error(len);
             }
-            for i in 0..len {
-                let phi = self.t[i] + self.r[i];
-                self.y[i] = kkt::project_component(problem, dims, i, self.y[i] - rho * phi);
+            // phi = Wᵀe + W y + q, then y ← P_Ω(y - rho·phi).
+            for (ti, ri) in self.t[..len].iter_mut().zip(&self.r[..len]) {
+                *ti += ri;
             }
+            kkt::step_and_project(problem, dims, &mut self.y, rho, &self.t);
             iter += 1;
             self.stats.projection_steps = iter;
             e2 = kkt::natural_residual(problem, dims, &self.y, &mut self.r, &mut self.e);
@@ -571,7 +582,7 @@ impl PcSolver {
                     break;
                 }
             }
-            self.stats.polish_solves += 1;
+            self.stats.polish_solves = self.stats.polish_solves.saturating_add(1);
             if !self.solve_active_set(problem, dims) {
                 break;
             }
@@ -795,8 +806,17 @@ impl PcSolver {
                 break;
             }
             lu_solve(lu, big_n, piv, res);
+            let mut step = 0.0f64;
+            let mut size = 1.0f64;
             for (s, d) in sol.iter_mut().zip(res.iter()) {
                 *s += d;
+                step = step.max(d.abs());
+                size = size.max(s.abs());
+            }
+            // Stop once corrections are at rounding level: the residual itself cannot
+            // fall below ~N·eps·|K||z|.
+            if step <= 1e-14 * size {
+                break;
             }
         }
         for (&fa, &v) in self.free_idx[..nf].iter().zip(sol.iter()) {
