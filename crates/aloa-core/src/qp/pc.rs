@@ -98,8 +98,9 @@
 //! Everything is allocated in [`PcSolver::new`]; [`PcSolver::solve`] allocates nothing.
 //!
 //! Measured on the fig3 QP sequence at dt = 1 ms (10 001 warm-started solves, release
-//! build): one KKT solve per QP at the median and the p99, about 2.3 µs median and
-//! 2.8 µs p99 per QP; the engine never runs there. On the 16 fig8 ticks at dt = 10 ms
+//! build, `benches/qp.rs`): one KKT solve per QP at the median and the p99, 2.3–2.9 µs
+//! median and 2.8–4.1 µs p99 per QP depending on machine load; the engine never runs
+//! there. On the 16 fig8 ticks at dt = 10 ms
 //! where the step QP is infeasible, the step QP and the relaxed QP together take 26
 //! iterations at the median and 51 at most, ~35 µs per tick. Before the engine, the
 //! step QP ran into the 2·10⁴ cap there, and from tick 409 the relaxed QP did too, so
