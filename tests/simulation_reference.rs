@@ -79,7 +79,7 @@ fn all_eight_scenarios_match_the_python_reference() {
             }
         }
         worst_overall = worst_overall.max(worst);
-        report += &format!("{}: max |dq| = {worst:.2e}\n", sc.name);
+        report += &format!("{}: max |Δq| = {worst:.2e} rad\n", sc.name);
         assert!(
             worst <= 1e-5,
             "{}: max |Δq| = {worst:e} rad against the reference",
