@@ -67,6 +67,15 @@ def test_trajectory_arrays_have_the_documented_shapes(fig3, pa10):
     np.testing.assert_allclose(fig3.tip[-1], pa10.tip_position(q[-1]), atol=1e-12)
 
 
+def test_record_arrays_are_shared_and_read_only(fig3):
+    assert fig3.q is fig3.q and fig3.t is fig3.t
+    with pytest.raises(ValueError, match="read-only"):
+        fig3.q[0, 0] = 1.0
+    mine = fig3.q.copy()
+    mine[0, 0] = 1.0
+    assert fig3.q[0, 0] != 1.0
+
+
 def test_summary_has_every_documented_field(fig3):
     s = fig3.summary()
     for key in (

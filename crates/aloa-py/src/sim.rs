@@ -15,9 +15,13 @@ use aloa_core::{
 use numpy::PyArray1;
 use numpy::PyArray2;
 use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyList};
 
 /// A recorded run: one row per control step, plus what produced it.
+///
+/// The record arrays are built on first access and then shared, read-only (a run is a
+/// record: `.copy()` one to change it).
 #[pyclass(name = "Trajectory", module = "aloa._aloa", frozen)]
 pub struct PyTrajectory {
     inner: Trajectory,
@@ -25,6 +29,56 @@ pub struct PyTrajectory {
     scene: Scene,
     path: CorePath,
     settings: ControllerSettings,
+    arrays: Arrays,
+}
+
+/// The numpy views of a trajectory, made once.
+struct Arrays {
+    t: PyOnceLock<Py<PyArray1<f64>>>,
+    q: PyOnceLock<Py<PyArray2<f64>>>,
+    dq: PyOnceLock<Py<PyArray2<f64>>>,
+    ddq: PyOnceLock<Py<PyArray2<f64>>>,
+    tip: PyOnceLock<Py<PyArray2<f64>>>,
+    reference: PyOnceLock<Py<PyArray2<f64>>>,
+    error: PyOnceLock<Py<PyArray1<f64>>>,
+    min_distance: PyOnceLock<Py<PyArray1<f64>>>,
+    iterations: PyOnceLock<Py<PyArray1<u32>>>,
+    residual: PyOnceLock<Py<PyArray1<f64>>>,
+    active_pairs: PyOnceLock<Py<PyArray1<u32>>>,
+}
+
+impl Default for Arrays {
+    fn default() -> Self {
+        Self {
+            t: PyOnceLock::new(),
+            q: PyOnceLock::new(),
+            dq: PyOnceLock::new(),
+            ddq: PyOnceLock::new(),
+            tip: PyOnceLock::new(),
+            reference: PyOnceLock::new(),
+            error: PyOnceLock::new(),
+            min_distance: PyOnceLock::new(),
+            iterations: PyOnceLock::new(),
+            residual: PyOnceLock::new(),
+            active_pairs: PyOnceLock::new(),
+        }
+    }
+}
+
+/// The array in `cell`, made by `make` and set read-only on first use.
+fn shared<'py, T>(
+    py: Python<'py>,
+    cell: &PyOnceLock<Py<T>>,
+    make: impl FnOnce() -> Bound<'py, T>,
+) -> PyResult<Bound<'py, T>> {
+    let array = cell.get_or_try_init(py, || -> PyResult<Py<T>> {
+        let a = make();
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("write", false)?;
+        a.as_any().call_method("setflags", (), Some(&kwargs))?;
+        Ok(a.unbind())
+    })?;
+    Ok(array.bind(py).clone())
 }
 
 /// Everything one run needs besides the GIL.
@@ -114,6 +168,7 @@ impl Run {
             scene,
             path,
             settings,
+            arrays: Arrays::default(),
         })
     }
 }
@@ -212,58 +267,74 @@ impl PyTrajectory {
     }
     /// Times (s), `(N,)`.
     #[getter]
-    fn t<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array1(py, &self.inner.t)
+    fn t<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        shared(py, &self.arrays.t, || array1(py, &self.inner.t))
     }
     /// Joint positions, `(N, dof)`.
     #[getter]
-    fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        array2_row_major(py, self.inner.dof, &self.inner.q)
+    fn q<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        shared(py, &self.arrays.q, || {
+            array2_row_major(py, self.inner.dof, &self.inner.q)
+        })
     }
     /// Joint velocities, `(N, dof)`.
     #[getter]
-    fn dq<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        array2_row_major(py, self.inner.dof, &self.inner.dq)
+    fn dq<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        shared(py, &self.arrays.dq, || {
+            array2_row_major(py, self.inner.dof, &self.inner.dq)
+        })
     }
     /// Commanded joint accelerations, `(N, dof)`.
     #[getter]
-    fn ddq<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        array2_row_major(py, self.inner.dof, &self.inner.ddq)
+    fn ddq<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        shared(py, &self.arrays.ddq, || {
+            array2_row_major(py, self.inner.dof, &self.inner.ddq)
+        })
     }
     /// Tip positions, `(N, 3)`.
     #[getter]
-    fn tip<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        array_points(py, &self.inner.tip)
+    fn tip<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        shared(py, &self.arrays.tip, || array_points(py, &self.inner.tip))
     }
     /// Desired tip positions, `(N, 3)`.
     #[getter]
-    fn reference<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        array_points(py, &self.inner.reference)
+    fn reference<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        shared(py, &self.arrays.reference, || {
+            array_points(py, &self.inner.reference)
+        })
     }
     /// Tip error `|fk(q) - r_d|` (m), `(N,)`.
     #[getter]
-    fn error<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array1(py, &self.inner.error)
+    fn error<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        shared(py, &self.arrays.error, || array1(py, &self.inner.error))
     }
     /// Minimum link–obstacle distance (m), `(N,)`.
     #[getter]
-    fn min_distance<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array1(py, &self.inner.min_distance)
+    fn min_distance<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        shared(py, &self.arrays.min_distance, || {
+            array1(py, &self.inner.min_distance)
+        })
     }
     /// Solver iterations per step, `(N,)` (uint32).
     #[getter]
-    fn iterations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u32>> {
-        PyArray1::from_slice(py, &self.inner.iterations)
+    fn iterations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<u32>>> {
+        shared(py, &self.arrays.iterations, || {
+            PyArray1::from_slice(py, &self.inner.iterations)
+        })
     }
     /// Solver residual per step, `(N,)`.
     #[getter]
-    fn residual<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array1(py, &self.inner.residual)
+    fn residual<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        shared(py, &self.arrays.residual, || {
+            array1(py, &self.inner.residual)
+        })
     }
     /// Obstacle rows in each step's QP, `(N,)` (uint32).
     #[getter]
-    fn active_pairs<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u32>> {
-        PyArray1::from_slice(py, &self.inner.active_pairs)
+    fn active_pairs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<u32>>> {
+        shared(py, &self.arrays.active_pairs, || {
+            PyArray1::from_slice(py, &self.inner.active_pairs)
+        })
     }
     /// Step status names (`"solved"`, `"relaxed"`, ...), one per step.
     #[getter]

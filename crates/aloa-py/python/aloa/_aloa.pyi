@@ -266,7 +266,11 @@ class Path:
 
 @final
 class Trajectory:
-    """A recorded run: one row per control step."""
+    """A recorded run: one row per control step.
+
+    The record arrays are made on first access and then shared, read-only; ``.copy()`` one
+    to change it.
+    """
 
     def __len__(self) -> int: ...
     @property
