@@ -54,6 +54,29 @@ def test_reproduce_writes_figures_and_summaries(tmp_path, capsys):
     assert "paper d<0.05 (s)" in md and "[2.52, 3.84]" in md
 
 
+class BrokenScenario:
+    """Stands in for a scenario whose run raises."""
+
+    name, scheme, path, obstacle = "fig3", "aloa", "circle", "window"
+    paper_max_error, paper_collision = 3.814e-4, None
+
+    def simulate(self, **kwargs):
+        raise RuntimeError("solver exploded")
+
+
+def test_reproduce_keeps_other_results_and_fails_when_a_run_raises(tmp_path, monkeypatch):
+    real = aloa.scenario("fig2")
+    monkeypatch.setattr(cli, "scenarios", lambda: [real, BrokenScenario()])
+    assert cli.main(["reproduce", "--out", str(tmp_path)]) == 1
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    fig2, fig3 = summary["scenarios"]
+    assert fig2["ok"] and fig2["summary"]["collision_intervals"]
+    assert (tmp_path / "fig2.png").exists()
+    assert not fig3["ok"] and fig3["error"] == "RuntimeError: solver exploded"
+    assert fig3["failed"] == ["the run raised RuntimeError"]
+    assert "solver exploded" in (tmp_path / "summary.md").read_text()
+
+
 def test_reproduce_rejects_unknown_scenarios(tmp_path):
     assert cli.main(["reproduce", "--out", str(tmp_path), "--only", "fig42"]) == 2
 
