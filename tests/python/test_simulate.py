@@ -144,6 +144,18 @@ def test_an_exception_in_the_progress_callback_reaches_the_caller(pa10, window):
         aloa.simulate(pa10, window, duration=1.5, dt=1e-3, progress=boom)
 
 
+def test_an_exception_in_the_progress_callback_stops_the_run_at_once(pa10, window):
+    calls = []
+
+    def boom(done, total):
+        calls.append(done)
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        aloa.simulate(pa10, window, duration=3600.0, dt=1e-3, progress=boom)
+    assert calls == [1000]  # stopped at the first report, not after 3.6 million steps
+
+
 def test_simulation_releases_the_gil(pa10, window):
     done = threading.Event()
     result = {}

@@ -58,6 +58,31 @@ pub enum Fallback {
     Brake,
 }
 
+impl Fallback {
+    /// Lowercase name (`"relax"`, `"brake"`).
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            Fallback::RelaxTracking => "relax",
+            Fallback::Brake => "brake",
+        }
+    }
+}
+
+impl std::str::FromStr for Fallback {
+    type Err = AloaError;
+    /// `"relax"` or `"brake"` (any case).
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.to_ascii_lowercase().as_str() {
+            "relax" => Ok(Fallback::RelaxTracking),
+            "brake" => Ok(Fallback::Brake),
+            _ => Err(AloaError::InvalidSetting {
+                name: "on_failure",
+                reason: format!("unknown fallback `{s}`; expected \"relax\" or \"brake\""),
+            }),
+        }
+    }
+}
+
 impl Default for ControllerSettings {
     fn default() -> Self {
         Self {

@@ -10,6 +10,7 @@ use crate::controller::{Controller, StepStatus};
 use crate::error::AloaError;
 use crate::path::Path;
 use nalgebra::Vector3;
+use std::ops::ControlFlow;
 use std::time::Instant;
 
 /// Options of one simulation run.
@@ -56,6 +57,8 @@ pub struct Trajectory {
     pub active_pairs: Vec<u32>,
     /// Wall-clock time of the run (s).
     pub wall_time: f64,
+    /// `true` if the progress callback stopped the run before its end.
+    pub interrupted: bool,
 }
 
 /// Limit violations of one quantity (q, dq or ddq).
@@ -114,7 +117,9 @@ impl Summary {
 
 /// Runs `controller` along `path`. See the module documentation.
 ///
-/// `progress`, if given, is called every 1000 steps and at the end with `(done, total)`.
+/// `progress`, if given, is called every 1000 steps and at the end with `(done, total)`;
+/// returning `ControlFlow::Break(())` stops the run there, and the trajectory recorded so
+/// far is returned with [`Trajectory::interrupted`] set.
 ///
 /// # Errors
 /// Invalid options (`dt`, duration, wrong-length or non-finite `q0`/`dq0`). A step that
@@ -123,7 +128,7 @@ pub fn simulate(
     controller: &mut Controller,
     path: &dyn Path,
     options: &SimOptions,
-    mut progress: Option<&mut dyn FnMut(usize, usize)>,
+    mut progress: Option<&mut dyn FnMut(usize, usize) -> ControlFlow<()>>,
 ) -> Result<Trajectory, AloaError> {
     let robot = controller.robot().clone();
     let n = robot.dof();
@@ -170,6 +175,7 @@ pub fn simulate(
         residual: Vec::with_capacity(rows),
         active_pairs: Vec::with_capacity(rows),
         wall_time: 0.0,
+        interrupted: false,
     };
     let clock = Instant::now();
     for k in 0..=steps {
@@ -197,8 +203,9 @@ pub fn simulate(
             }
         }
         if let Some(cb) = progress.as_mut() {
-            if k % 1000 == 999 || k == steps {
-                cb(k + 1, rows);
+            if (k % 1000 == 999 || k == steps) && cb(k + 1, rows).is_break() {
+                tr.interrupted = k < steps;
+                break;
             }
         }
     }

@@ -50,14 +50,7 @@ pub fn parse_solver(v: &Bound<'_, PyAny>) -> PyResult<QpSolverKind> {
     let s: String = v
         .extract()
         .map_err(|_| value_error("solver", "expected \"pc\" or \"clarabel\""))?;
-    match s.to_ascii_lowercase().as_str() {
-        "pc" => Ok(QpSolverKind::Pc),
-        "clarabel" => Ok(QpSolverKind::Clarabel),
-        _ => Err(value_error(
-            "solver",
-            format!("unknown solver {s:?}; expected \"pc\" or \"clarabel\""),
-        )),
-    }
+    s.parse::<QpSolverKind>().map_err(from_core)
 }
 
 /// `base` with `scheme`, `solver` and the keyword settings applied, validated.
@@ -105,18 +98,7 @@ pub fn settings_from(
                     let name: String = v.extract().map_err(|_| {
                         value_error("on_failure", "expected \"relax\" or \"brake\"")
                     })?;
-                    s.on_failure = match name.as_str() {
-                        "relax" => Fallback::RelaxTracking,
-                        "brake" => Fallback::Brake,
-                        _ => {
-                            return Err(value_error(
-                                "on_failure",
-                                format!(
-                                    "unknown fallback {name:?}; expected \"relax\" or \"brake\""
-                                ),
-                            ))
-                        }
-                    }
+                    s.on_failure = name.parse::<Fallback>().map_err(from_core)?;
                 }
                 _ => {
                     return Err(PyTypeError::new_err(format!(
@@ -154,13 +136,7 @@ pub fn settings_dict<'py>(py: Python<'py>, s: &ControllerSettings) -> PyResult<B
     }
     d.set_item("max_iter", s.pc.max_iter)?;
     d.set_item("polish", s.pc.polish)?;
-    d.set_item(
-        "on_failure",
-        match s.on_failure {
-            Fallback::RelaxTracking => "relax",
-            Fallback::Brake => "brake",
-        },
-    )?;
+    d.set_item("on_failure", s.on_failure.as_str())?;
     Ok(d)
 }
 

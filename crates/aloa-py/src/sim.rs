@@ -14,6 +14,8 @@ use aloa_core::{
 };
 use numpy::PyArray1;
 use numpy::PyArray2;
+use std::ops::ControlFlow;
+
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyList};
@@ -125,7 +127,7 @@ pub fn options(
 
 impl Run {
     /// Simulates with the GIL released; `progress(done, total)` is called (with the GIL)
-    /// every 1000 steps. An exception it raises is re-raised after the run.
+    /// every 1000 steps. An exception it raises (or Ctrl-C) stops the run and is re-raised.
     pub fn execute(self, py: Python<'_>, progress: Option<Py<PyAny>>) -> PyResult<PyTrajectory> {
         let Run {
             robot,
@@ -139,22 +141,27 @@ impl Run {
         let mut callback_error: Option<PyErr> = None;
         let outcome = py.detach(|| {
             catch(|| {
+                // An exception in the callback, or Ctrl-C, stops the run at once.
                 let mut report = |done: usize, total: usize| {
                     Python::attach(|py| {
-                        if callback_error.is_some() {
-                            return;
-                        }
                         if let Some(cb) = &progress {
                             if let Err(e) = cb.call1(py, (done, total)) {
                                 callback_error = Some(e);
                             }
                         }
-                        if let Err(e) = py.check_signals() {
-                            callback_error = Some(e);
+                        if callback_error.is_none() {
+                            if let Err(e) = py.check_signals() {
+                                callback_error = Some(e);
+                            }
                         }
-                    })
+                    });
+                    if callback_error.is_some() {
+                        ControlFlow::Break(())
+                    } else {
+                        ControlFlow::Continue(())
+                    }
                 };
-                let cb: Option<&mut dyn FnMut(usize, usize)> = Some(&mut report);
+                let cb: Option<&mut dyn FnMut(usize, usize) -> ControlFlow<()>> = Some(&mut report);
                 core_simulate(&mut ctrl, path.as_dyn(), &options, cb)
             })
         });

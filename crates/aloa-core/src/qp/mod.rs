@@ -58,6 +58,21 @@ impl QpSolverKind {
     }
 }
 
+impl std::str::FromStr for QpSolverKind {
+    type Err = crate::AloaError;
+    /// `"pc"` or `"clarabel"` (any case).
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.to_ascii_lowercase().as_str() {
+            "pc" => Ok(QpSolverKind::Pc),
+            "clarabel" => Ok(QpSolverKind::Clarabel),
+            _ => Err(crate::AloaError::InvalidSetting {
+                name: "solver",
+                reason: format!("unknown solver `{s}`; expected \"pc\" or \"clarabel\""),
+            }),
+        }
+    }
+}
+
 /// One of the two solvers behind one interface, so a controller can select by settings.
 // A controller owns one and never moves it in a loop, so the size gap between the
 // variants costs nothing, while boxing would add an indirection to every solve.
