@@ -242,7 +242,9 @@ impl PyController {
     }
 
     /// The QP of the last step as a dict: `Q, p, J, d, A, b, lower, upper` (only the
-    /// active rows of `A`, `b`) and `n_ineq`. Under MAN, `A` is empty and the bounds infinite.
+    /// active rows of `A`, `b`), `n_ineq` and `row_keys` (one int per row, naming its
+    /// link–obstacle pair; what `QpSolver.solve` takes to warm-start as the controller
+    /// does). Under MAN, `A` is empty and the bounds infinite.
     #[allow(non_snake_case)]
     fn last_qp<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let qp = self.inner.last_qp();
@@ -257,6 +259,7 @@ impl PyController {
         d.set_item("lower", array1(py, qp.lower.as_slice()))?;
         d.set_item("upper", array1(py, qp.upper.as_slice()))?;
         d.set_item("n_ineq", k)?;
+        d.set_item("row_keys", qp.row_keys[..k].to_vec())?;
         Ok(d)
     }
 

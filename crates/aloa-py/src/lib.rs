@@ -8,6 +8,7 @@
 //! | `Obstacle`, `Scene`, `Pair` | [`aloa_core::Obstacle`], [`aloa_core::Scene`], [`aloa_core::Pair`] |
 //! | `Controller`, `StepOutput` | [`aloa_core::Controller`], [`aloa_core::StepOutput`] |
 //! | `solve_qp`, `QpResult` | [`aloa_core::QpProblem`] solved by [`aloa_core::PcSolver`] / [`aloa_core::ClarabelOracle`] |
+//! | `QpSolver` | [`aloa_core::QpSolver`] with its [`aloa_core::QpProblem`] (warm-started solves) |
 //! | `Path` | [`aloa_core::PlanarCurve`], [`aloa_core::WaypointPath`] |
 //! | `simulate`, `Trajectory` | [`aloa_core::simulate`], [`aloa_core::Trajectory`], [`aloa_core::Summary`] |
 //! | `Scenario`, `scenario` | [`aloa_core::Scenario`], [`aloa_core::scenario`] |
@@ -39,6 +40,7 @@ fn _aloa(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controller::PyController>()?;
     m.add_class::<controller::PyStepOutput>()?;
     m.add_class::<qp::PyQpResult>()?;
+    m.add_class::<qp::PyQpSolver>()?;
     m.add_class::<path::PyPath>()?;
     m.add_class::<sim::PyTrajectory>()?;
     m.add_class::<scenario::PyScenario>()?;

@@ -1,10 +1,18 @@
-//! `aloa.solve_qp` and `aloa.QpResult`: one dense QP of the form of eq. 14–17 by either
-//! core solver ([`PcSolver`], the eq.-19 iteration, or [`ClarabelOracle`]).
+//! `aloa.solve_qp`, `aloa.QpSolver` and `aloa.QpResult`: dense QPs of the form of
+//! eq. 14–17 by either core solver ([`PcSolver`], the eq.-19 iteration, or
+//! [`ClarabelOracle`]).
+//!
+//! `solve_qp` is stateless: a fresh solver per call, so the eq.-19 solver starts cold.
+//! `QpSolver` wraps one core [`QpSolver`] and one preallocated [`QpProblem`], so
+//! successive solves are warm-started exactly as the controller's are (duals carried
+//! over by row key).
 
 use crate::controller::parse_solver;
 use crate::convert::{array1, dvector, matrix, scalar, vector, Finite};
-use crate::errors::{catch, from_qp, internal, value_error};
-use aloa_core::qp::{ClarabelOracle, PcSettings, PcSolver, QpInfo, QpProblem, QpSolverKind};
+use crate::errors::{catch, from_qp, guard, internal, value_error};
+use aloa_core::qp::{
+    ClarabelOracle, PcSettings, PcSolver, QpInfo, QpProblem, QpSolver, QpSolverKind,
+};
 use nalgebra::{DMatrix, DVector};
 use numpy::PyArray1;
 use pyo3::prelude::*;
@@ -65,12 +73,21 @@ impl PyQpResult {
     }
 }
 
-/// Solves `min ½ xᵀQx + pᵀx  s.t.  J x = d,  A x <= b,  lower <= x <= upper`.
-#[pyfunction]
+/// The arguments `Q, p, J, d, A, b, lower, upper` as dense arrays (absent pairs: no rows,
+/// absent bounds: infinite).
+struct DenseQp {
+    q: DMatrix<f64>,
+    p: DVector<f64>,
+    j: DMatrix<f64>,
+    d: DVector<f64>,
+    a: DMatrix<f64>,
+    b: DVector<f64>,
+    lower: DVector<f64>,
+    upper: DVector<f64>,
+}
+
 #[allow(non_snake_case, clippy::too_many_arguments)]
-#[pyo3(signature = (Q, p, J=None, d=None, A=None, b=None, lower=None, upper=None, solver=None, tol=None, max_iter=None, polish=None))]
-pub fn solve_qp(
-    py: Python<'_>,
+fn dense_qp(
     Q: &Bound<'_, PyAny>,
     p: &Bound<'_, PyAny>,
     J: Option<&Bound<'_, PyAny>>,
@@ -79,11 +96,7 @@ pub fn solve_qp(
     b: Option<&Bound<'_, PyAny>>,
     lower: Option<&Bound<'_, PyAny>>,
     upper: Option<&Bound<'_, PyAny>>,
-    solver: Option<&Bound<'_, PyAny>>,
-    tol: Option<&Bound<'_, PyAny>>,
-    max_iter: Option<&Bound<'_, PyAny>>,
-    polish: Option<bool>,
-) -> PyResult<PyQpResult> {
+) -> PyResult<DenseQp> {
     let q = matrix(Q, "Q", None, None)?;
     let n = q.nrows();
     if q.ncols() != n {
@@ -127,10 +140,24 @@ pub fn solve_qp(
     };
     let lower = bound(lower, "lower", f64::NEG_INFINITY)?;
     let upper = bound(upper, "upper", f64::INFINITY)?;
-    let kind = match solver {
-        Some(s) => parse_solver(s)?,
-        None => QpSolverKind::Pc,
-    };
+    Ok(DenseQp {
+        q,
+        p,
+        j,
+        d,
+        a,
+        b,
+        lower,
+        upper,
+    })
+}
+
+/// The eq.-19 solver's settings from the keywords `tol`, `max_iter`, `polish`, validated.
+fn pc_settings(
+    tol: Option<&Bound<'_, PyAny>>,
+    max_iter: Option<&Bound<'_, PyAny>>,
+    polish: Option<bool>,
+) -> PyResult<PcSettings> {
     let mut settings = PcSettings::default();
     if let Some(t) = tol {
         settings.tol = scalar(t, "tol")?;
@@ -146,9 +173,42 @@ pub fn solve_qp(
         settings.polish = pol;
     }
     settings.validate().map_err(from_qp)?;
-    let problem = QpProblem::from_dense(&q, &p, &j, &d, &a, &b, &lower, &upper).map_err(from_qp)?;
+    Ok(settings)
+}
+
+/// `solver` as a kind (default `"pc"`).
+fn solver_kind(solver: Option<&Bound<'_, PyAny>>) -> PyResult<QpSolverKind> {
+    solver.map_or(Ok(QpSolverKind::Pc), parse_solver)
+}
+
+/// Solves `min ½ xᵀQx + pᵀx  s.t.  J x = d,  A x <= b,  lower <= x <= upper`.
+#[pyfunction]
+#[allow(non_snake_case, clippy::too_many_arguments)]
+#[pyo3(signature = (Q, p, J=None, d=None, A=None, b=None, lower=None, upper=None, solver=None, tol=None, max_iter=None, polish=None))]
+pub fn solve_qp(
+    py: Python<'_>,
+    Q: &Bound<'_, PyAny>,
+    p: &Bound<'_, PyAny>,
+    J: Option<&Bound<'_, PyAny>>,
+    d: Option<&Bound<'_, PyAny>>,
+    A: Option<&Bound<'_, PyAny>>,
+    b: Option<&Bound<'_, PyAny>>,
+    lower: Option<&Bound<'_, PyAny>>,
+    upper: Option<&Bound<'_, PyAny>>,
+    solver: Option<&Bound<'_, PyAny>>,
+    tol: Option<&Bound<'_, PyAny>>,
+    max_iter: Option<&Bound<'_, PyAny>>,
+    polish: Option<bool>,
+) -> PyResult<PyQpResult> {
+    let qp = dense_qp(Q, p, J, d, A, b, lower, upper)?;
+    let kind = solver_kind(solver)?;
+    let settings = pc_settings(tol, max_iter, polish)?;
+    let problem = QpProblem::from_dense(
+        &qp.q, &qp.p, &qp.j, &qp.d, &qp.a, &qp.b, &qp.lower, &qp.upper,
+    )
+    .map_err(from_qp)?;
     let explicit_tol = tol.is_some().then_some(settings.tol);
-    let (m, k) = (j.nrows(), a.nrows());
+    let (n, m, k) = (qp.q.nrows(), qp.j.nrows(), qp.a.nrows());
     let run = move || -> Result<PyQpResult, aloa_core::qp::QpError> {
         match kind {
             QpSolverKind::Pc => {
@@ -179,4 +239,159 @@ pub fn solve_qp(
         }
     };
     py.detach(|| catch(run)).map_err(internal)?.map_err(from_qp)
+}
+
+/// A solver kept between solves, sized once for `n` unknowns, `m_eq` equalities and up
+/// to `max_ineq` rows: the eq.-19 solver warm-starts each solve from the last one, as the
+/// controller's does.
+#[pyclass(name = "QpSolver", module = "aloa._aloa")]
+pub struct PyQpSolver {
+    inner: QpSolver,
+    problem: QpProblem,
+}
+
+#[pymethods]
+impl PyQpSolver {
+    #[new]
+    #[pyo3(signature = (n, m_eq, max_ineq, solver=None, tol=None, max_iter=None, polish=None))]
+    fn new(
+        n: usize,
+        m_eq: usize,
+        max_ineq: usize,
+        solver: Option<&Bound<'_, PyAny>>,
+        tol: Option<&Bound<'_, PyAny>>,
+        max_iter: Option<&Bound<'_, PyAny>>,
+        polish: Option<bool>,
+    ) -> PyResult<Self> {
+        if n == 0 {
+            return Err(value_error("n", "expected at least 1 unknown"));
+        }
+        let kind = solver_kind(solver)?;
+        let settings = pc_settings(tol, max_iter, polish)?;
+        let inner = match kind {
+            QpSolverKind::Pc => {
+                QpSolver::new(kind, n, m_eq, max_ineq, settings).map_err(from_qp)?
+            }
+            QpSolverKind::Clarabel => {
+                let mut s = ClarabelOracle::new(n, m_eq, max_ineq);
+                if tol.is_some() {
+                    s = s.with_tolerance(settings.tol);
+                }
+                QpSolver::Clarabel(s)
+            }
+        };
+        Ok(Self {
+            inner,
+            problem: QpProblem::new(n, m_eq, max_ineq),
+        })
+    }
+
+    /// Solves `min ½ xᵀQx + pᵀx  s.t.  J x = d,  A x <= b,  lower <= x <= upper` from the
+    /// last solve's iterate. `row_keys` (one integer per row of `A`, unique) says which
+    /// rows are the same constraint as in the last solve; by default row `i` has key `i`.
+    #[allow(non_snake_case, clippy::too_many_arguments)]
+    #[pyo3(signature = (Q, p, J=None, d=None, A=None, b=None, lower=None, upper=None, row_keys=None))]
+    fn solve(
+        &mut self,
+        Q: &Bound<'_, PyAny>,
+        p: &Bound<'_, PyAny>,
+        J: Option<&Bound<'_, PyAny>>,
+        d: Option<&Bound<'_, PyAny>>,
+        A: Option<&Bound<'_, PyAny>>,
+        b: Option<&Bound<'_, PyAny>>,
+        lower: Option<&Bound<'_, PyAny>>,
+        upper: Option<&Bound<'_, PyAny>>,
+        row_keys: Option<Vec<u64>>,
+    ) -> PyResult<PyQpResult> {
+        let qp = dense_qp(Q, p, J, d, A, b, lower, upper)?;
+        let (n, m, cap) = (self.n(), self.m_eq(), self.max_ineq());
+        let k = qp.a.nrows();
+        let size = |name: &str, want: String, got: usize| {
+            value_error(name, format!("expected {want}, got {got}"))
+        };
+        if qp.q.nrows() != n {
+            return Err(size(
+                "Q",
+                format!("{n} rows (the solver's n)"),
+                qp.q.nrows(),
+            ));
+        }
+        if qp.j.nrows() != m {
+            return Err(size(
+                "J",
+                format!("{m} rows (the solver's m_eq)"),
+                qp.j.nrows(),
+            ));
+        }
+        if k > cap {
+            return Err(size("A", format!("at most {cap} rows (max_ineq)"), k));
+        }
+        let keys = match row_keys {
+            Some(keys) if keys.len() != k => {
+                return Err(size(
+                    "row_keys",
+                    format!("{k} keys (one per row of A)"),
+                    keys.len(),
+                ))
+            }
+            Some(keys) => keys,
+            None => (0..k as u64).collect(),
+        };
+        let pb = &mut self.problem;
+        pb.Q.copy_from(&qp.q);
+        pb.p.copy_from(&qp.p);
+        pb.J.copy_from(&qp.j);
+        pb.d.copy_from(&qp.d);
+        pb.lower.copy_from(&qp.lower);
+        pb.upper.copy_from(&qp.upper);
+        pb.clear_inequalities();
+        for (i, &key) in keys.iter().enumerate() {
+            let row: Vec<f64> = qp.a.row(i).iter().copied().collect();
+            pb.push_inequality(&row, qp.b[i], key).map_err(from_qp)?;
+        }
+        pb.validate().map_err(from_qp)?;
+        let (inner, problem) = (&mut self.inner, &self.problem);
+        // A solve takes microseconds: holding the GIL costs less than releasing it.
+        guard(|| {
+            let info = inner.solve(problem);
+            Ok(PyQpResult {
+                info,
+                x: inner.x().to_vec(),
+                mu: inner.mu().to_vec(),
+                nu: inner.nu().to_vec(),
+                solver: inner.kind(),
+            })
+        })
+    }
+
+    /// Forgets the warm start: the next solve starts cold.
+    fn reset(&mut self) {
+        self.inner.reset();
+    }
+
+    #[getter]
+    fn n(&self) -> usize {
+        self.problem.n()
+    }
+    #[getter]
+    fn m_eq(&self) -> usize {
+        self.problem.m_eq()
+    }
+    #[getter]
+    fn max_ineq(&self) -> usize {
+        self.problem.max_ineq()
+    }
+    #[getter]
+    fn solver(&self) -> &'static str {
+        self.inner.kind().as_str()
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "QpSolver(n={}, m_eq={}, max_ineq={}, solver={:?})",
+            self.n(),
+            self.m_eq(),
+            self.max_ineq(),
+            self.solver()
+        )
+    }
 }

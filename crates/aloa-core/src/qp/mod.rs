@@ -128,6 +128,22 @@ impl QpSolver {
         }
     }
 
+    /// Duals `mu` of `J x = d` of the last solve (SPEC §2's sign convention).
+    pub fn mu(&self) -> &[f64] {
+        match self {
+            QpSolver::Pc(s) => s.mu(),
+            QpSolver::Clarabel(s) => s.mu(),
+        }
+    }
+
+    /// Duals `nu ≥ 0` of the last solve's active rows `A x ≤ b`, in row order.
+    pub fn nu(&self) -> &[f64] {
+        match self {
+            QpSolver::Pc(s) => s.nu(),
+            QpSolver::Clarabel(s) => s.nu(),
+        }
+    }
+
     /// Forgets the warm start (no effect on Clarabel, which starts cold anyway).
     pub fn reset(&mut self) {
         if let QpSolver::Pc(s) = self {

@@ -196,7 +196,7 @@ class Controller:
         ddr: npt.ArrayLike,
     ) -> StepOutput: ...
     def last_qp(self) -> dict[str, Any]:
-        """Q, p, J, d, A, b, lower, upper (arrays) and n_ineq of the last step's QP."""
+        """Q, p, J, d, A, b, lower, upper (arrays), n_ineq and row_keys of the last QP."""
     @property
     def settings(self) -> dict[str, Any]: ...
     @property
@@ -238,6 +238,43 @@ def solve_qp(
     polish: bool = True,
 ) -> QpResult:
     """min 1/2 x'Qx + p'x  s.t.  J x = d,  A x <= b,  lower <= x <= upper."""
+
+@final
+class QpSolver:
+    """A solver kept between solves: the eq.-19 solver warm-starts from the last solve."""
+
+    def __init__(
+        self,
+        n: int,
+        m_eq: int,
+        max_ineq: int,
+        solver: SolverName = "pc",
+        tol: float = 1e-9,
+        max_iter: int = 100000,
+        polish: bool = True,
+    ) -> None: ...
+    def solve(
+        self,
+        Q: npt.ArrayLike,
+        p: npt.ArrayLike,
+        J: npt.ArrayLike | None = None,
+        d: npt.ArrayLike | None = None,
+        A: npt.ArrayLike | None = None,
+        b: npt.ArrayLike | None = None,
+        lower: npt.ArrayLike | None = None,
+        upper: npt.ArrayLike | None = None,
+        row_keys: Sequence[int] | None = None,
+    ) -> QpResult:
+        """As solve_qp; row_keys name A's rows so a row seen before keeps its dual."""
+    def reset(self) -> None: ...
+    @property
+    def n(self) -> int: ...
+    @property
+    def m_eq(self) -> int: ...
+    @property
+    def max_ineq(self) -> int: ...
+    @property
+    def solver(self) -> SolverName: ...
 
 @final
 class Path:
