@@ -4,8 +4,11 @@
 
 use crate::errors::value_error;
 use nalgebra::{DMatrix, DVector, Point3, Vector3};
-use numpy::ndarray::{Array2, ArrayViewD};
-use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLikeDyn};
+use numpy::ndarray::Array2;
+use numpy::{
+    AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayDyn, PyArrayLikeDyn, PyArrayMethods,
+    PyUntypedArrayMethods,
+};
 use pyo3::prelude::*;
 
 /// Which non-finite values an input may hold.
@@ -47,11 +50,33 @@ fn as_array<'py>(
         })
 }
 
-fn check_finite(view: &ArrayViewD<'_, f64>, name: &str, finite: Finite) -> PyResult<()> {
-    let bad = view.iter().position(|x| match finite {
+/// `obj`'s shape and values in row-major order. A C-contiguous float64 array (the usual
+/// input) is copied in one go, without the dynamic-rank view and borrow bookkeeping that
+/// otherwise dominate a small call (the copy is made at once, under the GIL); anything
+/// else goes through `numpy.asarray`.
+fn fetch(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<usize>, Vec<f64>)> {
+    if let Ok(a) = obj.cast::<PyArrayDyn<f64>>() {
+        if a.is_c_contiguous() {
+            if let Ok(v) = a.to_vec() {
+                return Ok((a.shape().to_vec(), v));
+            }
+        }
+    }
+    let arr = as_array(obj, name)?;
+    let view = arr.as_array();
+    Ok((view.shape().to_vec(), view.iter().copied().collect()))
+}
+
+fn check_finite(values: &[f64], name: &str, finite: Finite) -> PyResult<()> {
+    let bad = values.iter().position(|x| match finite {
         Finite::Required => !x.is_finite(),
         Finite::AllowInf => x.is_nan(),
     });
+    finite_error(bad, name, finite)
+}
+
+/// The error for the first bad value (flat index `bad`), if any.
+fn finite_error(bad: Option<usize>, name: &str, finite: Finite) -> PyResult<()> {
     match (bad, finite) {
         (None, _) => Ok(()),
         (Some(i), Finite::Required) => Err(value_error(
@@ -72,18 +97,17 @@ pub fn vector(
     len: Option<usize>,
     finite: Finite,
 ) -> PyResult<Vec<f64>> {
-    let arr = as_array(obj, name)?;
-    let view = arr.as_array();
-    let ok = view.ndim() == 1 && len.is_none_or(|n| view.len() == n);
+    let (shape, values) = fetch(obj, name)?;
+    let ok = shape.len() == 1 && len.is_none_or(|n| shape[0] == n);
     if !ok {
         let want = len.map_or("(n,)".to_string(), |n| shape_str(&[n]));
         return Err(value_error(
             name,
-            format!("expected shape {want}, got {}", shape_str(view.shape())),
+            format!("expected shape {want}, got {}", shape_str(&shape)),
         ));
     }
-    check_finite(&view, name, finite)?;
-    Ok(view.iter().copied().collect())
+    check_finite(&values, name, finite)?;
+    Ok(values)
 }
 
 /// A 1-D array of length `len`, as a `DVector`.
@@ -114,10 +138,8 @@ pub fn matrix(
     rows: Option<usize>,
     cols: Option<usize>,
 ) -> PyResult<DMatrix<f64>> {
-    let arr = as_array(obj, name)?;
-    let view = arr.as_array();
-    let shape = view.shape();
-    let ok = view.ndim() == 2
+    let (shape, values) = fetch(obj, name)?;
+    let ok = shape.len() == 2
         && rows.is_none_or(|r| shape[0] == r)
         && cols.is_none_or(|c| shape[1] == c);
     if !ok {
@@ -128,13 +150,12 @@ pub fn matrix(
                 "expected shape ({}, {}), got {}",
                 dim(rows, "rows"),
                 dim(cols, "cols"),
-                shape_str(shape)
+                shape_str(&shape)
             ),
         ));
     }
-    check_finite(&view, name, Finite::Required)?;
-    let (r, c) = (shape[0], shape[1]);
-    Ok(DMatrix::from_fn(r, c, |i, j| view[[i, j]]))
+    check_finite(&values, name, Finite::Required)?;
+    Ok(DMatrix::from_row_slice(shape[0], shape[1], &values))
 }
 
 /// A `(k, 3)` array of finite points.
