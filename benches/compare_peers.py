@@ -463,8 +463,14 @@ def neo_controller():
         # The simulator's part (the example's env.step): not timed.
         for s, p in zip(spheres, start):
             s.T = sm.SE3(*(p + vel[:3] * t)).A
+            s.update()
 
     def step(q):
+        # The collision shapes follow q: what Swift's env.step does in the example, and
+        # what Robot.closest_point does itself before measuring.
+        panda.q = q
+        panda._update_link_tf(q)
+        panda.update()
         Te = panda.fkine(q)
         eTep = Te.inv() * Tep
         e = np.sum(np.abs(np.r_[eTep.t, eTep.rpy() * np.pi / 180]))
@@ -507,6 +513,8 @@ def bench_neo(reps: int, steps: int) -> dict[str, Any]:
     for k in range(steps):
         place(k * dt)
         qd, qp = step(q)
+        if qd is None:
+            break  # the QP turned infeasible (spheres swept into the arm): end of the run
         states.append((q.copy(), k * dt))
         qps.append(qp)
         q = q + qd[:7] * dt
@@ -516,13 +524,14 @@ def bench_neo(reps: int, steps: int) -> dict[str, Any]:
     qp_ns, _ = timed(qp_solve, qps, reps, warmup=10)
     rows = np.array([qp[2].shape[0] - 13 for qp in qps])
     return {
-        "how": "the example's step: fkine, p_servo, jacobe, joint and link collision dampers "
-        "(coal distances to the Panda's 27 collision primitives), jacobm, "
+        "how": "the example's step: the collision shapes moved to q, fkine, p_servo, jacobe, "
+        "joint and link collision dampers (coal distances from the Panda's collision "
+        "primitives, link 1 to hand, to each sphere), jacobm, "
         "qpsolvers.solve_qp(solver='quadprog')",
         "step": stats(ns),
         "qp": stats(qp_ns),
         "rows": rows,
-        "steps": steps,
+        "steps": len(states),
     }
 
 
@@ -778,7 +787,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--reps", type=int, default=3, help="timed passes per input sequence")
     ap.add_argument("--quick", action="store_true", help="one pass, fewer NEO steps, no Rust")
     ap.add_argument("--no-rust", action="store_true", help="skip the cargo bench part")
-    ap.add_argument("--neo-steps", type=int, default=300, help="NEO steps at dt = 10 ms")
+    ap.add_argument("--neo-steps", type=int, default=200, help="NEO steps at dt = 10 ms")
     ap.add_argument("--out", type=pathlib.Path, default=RESULTS)
     a = ap.parse_args(argv)
     reps = 1 if a.quick else a.reps
