@@ -652,7 +652,8 @@ def render(env, load, qp, kin, step, neo, rust, reps, runs) -> str:
         rows = r["rows"]
         w(
             f"**{fig}**: {len(rows)} QPs, n = 8, 3 equalities, 16 bounds, "
-            f"0-{rows.max()} obstacle rows ({(rows > 0).mean():.0%} with at least one)."
+            f"{rows.min()}-{rows.max()} obstacle rows ({(rows > 0).mean():.0%} with at least "
+            "one)."
         )
         w("")
         w("| solver | median | p99 | median / aloa warm | max \\|Δx\\|∞ vs aloa | > 1e-6 |")
@@ -720,16 +721,16 @@ def render(env, load, qp, kin, step, neo, rust, reps, runs) -> str:
     w("")
     rows = step["rows"]
     w(
-        f"- aloa: {step['how']}; {len(rows)} steps, 0-{rows.max()} obstacle rows; "
+        f"- aloa: {step['how']}; {len(rows)} steps, {rows.min()}-{rows.max()} obstacle rows; "
         "kinematics, distances (4 link segments x 4 window edges), eq. 6/5/13 and the QP in "
         "one call."
     )
     if "error" not in neo:
         r = neo["rows"]
         w(
-            f"- NEO: {neo['how']}; {neo['steps']} steps at dt = 10 ms, 0-{r.max()} collision "
-            f"rows ({(r > 0).mean():.0%} of steps with one). The spheres' motion (the "
-            "simulator's part) is not timed."
+            f"- NEO: {neo['how']}; {neo['steps']} steps at dt = 10 ms, {r.min()}-{r.max()} "
+            f"collision rows (median {np.median(r):.0f}) besides its 13 joint-damper rows. The "
+            "spheres' motion (the simulator's part) is not timed."
         )
     w("")
 
