@@ -52,11 +52,7 @@ fn recorded_sequence(name: &str) -> Vec<QpProblem> {
         let p = path.evaluate(k as f64 * dt, &start);
         ctrl.step(&q, &dq, &p.r, &p.dr, &p.ddr).unwrap();
         seq.push(ctrl.last_qp().clone());
-        let ddq = ctrl.ddq();
-        for i in 0..q.len() {
-            q[i] += dq[i] * dt + 0.5 * ddq[i] * dt * dt;
-            dq[i] += ddq[i] * dt;
-        }
+        aloa::sim::integrate(&mut q, &mut dq, ctrl.ddq(), dt);
     }
     seq
 }

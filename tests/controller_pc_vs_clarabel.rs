@@ -37,11 +37,7 @@ fn every_fig3_qp_agrees_with_clarabel() {
             "step {k}: |x_pc − x_clarabel|∞ = {dx:e} ({} rows)",
             qp.n_ineq
         );
-        let ddq = ctrl.ddq();
-        for i in 0..8 {
-            q[i] += dq[i] * dt + 0.5 * ddq[i] * dt * dt;
-            dq[i] += ddq[i] * dt;
-        }
+        aloa::sim::integrate(&mut q, &mut dq, ctrl.ddq(), dt);
     }
     assert!(
         with_rows > 1000,

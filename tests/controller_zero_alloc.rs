@@ -30,11 +30,7 @@ fn step_allocates_nothing_after_construction() {
                 let out = ctrl.step(&q, &dq, &p.r, &p.dr, &p.ddr).unwrap();
                 statuses[out.status.is_solved() as usize] += 1;
                 active_seen = active_seen.max(out.active_pairs);
-                let ddq = ctrl.ddq();
-                for i in 0..8 {
-                    q[i] += dq[i] * dt + 0.5 * ddq[i] * dt * dt;
-                    dq[i] += ddq[i] * dt;
-                }
+                aloa::sim::integrate(&mut q, &mut dq, ctrl.ddq(), dt);
             }
             // The fallbacks: NaN input (braking) and an infeasible demand (relaxed QP).
             let z = Vector3::zeros();

@@ -59,4 +59,4 @@ pub use qp::{
 pub use robot::{LinkGeometry, Robot};
 pub use scenario::{scenario, PaperObstacle, PaperPath, Scenario, SCENARIOS};
 pub use scheme::{Scheme, SchemeSettings};
-pub use sim::{simulate, SimOptions, Summary, Trajectory};
+pub use sim::{integrate, simulate, SimOptions, Summary, Trajectory};

@@ -197,10 +197,7 @@ pub fn simulate(
         tr.residual.push(out.residual);
         tr.active_pairs.push(out.active_pairs as u32);
         if k < steps {
-            for i in 0..n {
-                q[i] += dq[i] * dt + 0.5 * ddq[i] * dt * dt;
-                dq[i] += ddq[i] * dt;
-            }
+            integrate(&mut q, &mut dq, ddq, dt);
         }
         if let Some(cb) = progress.as_mut() {
             if (k % 1000 == 999 || k == steps) && cb(k + 1, rows).is_break() {
@@ -211,6 +208,14 @@ pub fn simulate(
     }
     tr.wall_time = clock.elapsed().as_secs_f64();
     Ok(tr)
+}
+
+/// One step of SPEC §6's integrator, in place: `q += dq dt + ½ ddq dt²`, `dq += ddq dt`.
+pub fn integrate(q: &mut [f64], dq: &mut [f64], ddq: &[f64], dt: f64) {
+    for ((q, dq), ddq) in q.iter_mut().zip(dq.iter_mut()).zip(ddq) {
+        *q += *dq * dt + 0.5 * ddq * dt * dt;
+        *dq += ddq * dt;
+    }
 }
 
 fn init(
