@@ -385,7 +385,7 @@ impl Controller {
         let j = &self.jacobian;
         // J Jᵀ as a sum of column outer products: `j.transpose()` would allocate.
         let jjt: Matrix3<f64> = j.column_iter().map(|c| c * c.transpose()).sum();
-        match jjt.cholesky() {
+        match jjt.cholesky().filter(full_rank) {
             Some(ch) => {
                 let lambda = ch.solve(&Vector3::from_column_slice(self.qp.d.as_slice()));
                 self.ddq.gemv_tr(1.0, j, &lambda, 0.0);
@@ -505,4 +505,16 @@ impl Controller {
             };
         }
     }
+}
+
+/// `false` when `J Jᵀ` is singular up to rounding. Forming `J Jᵀ` perturbs its eigenvalues
+/// by about `ε·σ_max²`, i.e. `J`'s singular values by about `√ε·σ_max ≈ 1.5e-8·σ_max`; a
+/// Cholesky pivot (of the size of a singular value of `J`) below `1e-8` of the largest is
+/// that noise. At the fully stretched arm the factorisation succeeds on it, and MAN would
+/// command 1e14 rad/s².
+fn full_rank(ch: &nalgebra::Cholesky<f64, nalgebra::U3>) -> bool {
+    let l = ch.l_dirty();
+    let pivots = [l[(0, 0)], l[(1, 1)], l[(2, 2)]];
+    let max = pivots.iter().copied().fold(0.0, f64::max);
+    pivots.iter().all(|&p| p > 1e-8 * max)
 }
