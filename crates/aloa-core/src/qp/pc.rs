@@ -26,9 +26,45 @@
 //! 4. accepts the candidate only if its own `|e(y)|₂ ≤ tol` — the full KKT test of SPEC §2:
 //!    primal feasibility, dual signs, complementarity; if not, re-reads the active set from
 //!    the candidate and repeats (a primal–dual active-set step), up to `polish_max_steps`;
-//! 5. otherwise runs eq.-19 steps and retries from the current iterate after
-//!    `polish_every` steps, the interval doubling after each failed retry (up to 64×),
-//!    and skipping a retry whose active set was already tried.
+//! 5. otherwise runs eq.-19 steps and retries after `polish_every` steps: the first retry
+//!    runs the exact engine below, warm-started from the active set read off the current
+//!    iterate; later ones (if the engine had no verified answer) guess again from the
+//!    iterate as in 2–4, the interval doubling after each failed retry (up to 64×), and
+//!    skipping a retry whose active set was already tried.
+//!
+//! # The exact engine
+//!
+//! Steps 2–5 guess active sets; they are fast when the guess is nearly right (the common
+//! case: one KKT solve per control tick) but have no bound on the guesses they need. Two
+//! QPs of the fig8 run showed where that fails: an infeasible step QP, on which eq. 19 needs
+//! ~10⁵ steps before its duals diverge far enough to certify infeasibility, and the
+//! relaxed fallback QP, whose optimum has a large dual (`nu ≈ 46`) on one of two nearly
+//! parallel obstacle rows — eq. 19 contracts along that direction at a rate of order the
+//! rows' angle, and a guessed active set rarely lands on the right one of the pair, so
+//! the solve took ~7·10⁴ steps and ~900 KKT solves (pure eq. 19: no convergence in
+//! 2·10⁶ steps).
+//!
+//! The engine is the Goldfarb–Idnani dual active-set method ([`dual`](super::dual), the
+//! algorithm of quadprog). It needs `Q` positive definite (`Q = I` in eq. 14 and in the
+//! relaxed QP; for a singular `Q` it declines and eq. 19 carries on alone). It treats the
+//! equalities as always active and each finite bound as a one-sided constraint, starts
+//! from the unconstrained minimum and adds violated constraints one at a time, dropping
+//! any whose multiplier would turn negative; the dual objective rises with each addition,
+//! so no active set repeats and it ends after finitely many steps (a handful on these
+//! problems, n ≤ 11, ≤ 30 constraints). Its outcome is used only if it passes a check
+//! independent of the engine:
+//!
+//! - an optimum becomes `y = [x; mu; nu]` (its multipliers, signs of SPEC §2) and must pass
+//!   `|e(y)|₂ ≤ tol`; if rounding leaves it just above, one KKT solve with refinement on
+//!   the engine's active set (step 3) must pass instead;
+//! - a violated constraint whose normal is a non-positive combination of the active ones
+//!   gives Farkas multipliers, which must pass the same certificate test as eq. 19's
+//!   diverging duals (below) before the solve reports `Infeasible`.
+//!
+//! Otherwise eq. 19 simply continues, so the engine can save time but never changes what
+//! an answer means. It runs after eq. 19 has had `polish_every` steps, not instead of them:
+//! on the paper's runs the warm-started guess of step 2 almost always succeeds, and the
+//! engine is the bounded fallback for the few ticks where it does not.
 //!
 //! A candidate is never trusted for having come out of a linear solve: it is returned only
 //! after passing the same test as a plain eq.-19 iterate, so the answer is the QP's optimum
@@ -53,13 +89,25 @@
 //! certificate: `(mu, nu ≥ 0)` with
 //! `min over the box of (Aᵀnu - Jᵀmu)ᵀx + muᵀd - nuᵀb > 0`, which no feasible point allows.
 //! An infeasible QP makes eq. 19 drift off along such a direction, so the test fires;
-//! when it does not, the solve ends at the cap with `MaxIterations`.
+//! with `polish` on, the exact engine usually supplies a certificate much sooner (it is
+//! checked by the same test). When neither fires, the solve ends at the cap with
+//! `MaxIterations`.
 //!
 //! # Performance
 //!
 //! Everything is allocated in [`PcSolver::new`]; [`PcSolver::solve`] allocates nothing.
+//!
+//! Measured on the fig3 QP sequence at dt = 1 ms (10 001 warm-started solves, release
+//! build, `benches/qp.rs`): one KKT solve per QP at the median and the p99, 2.3–2.9 µs
+//! median and 2.8–4.1 µs p99 per QP depending on machine load; the engine never runs
+//! there. On the 16 fig8 ticks at dt = 10 ms
+//! where the step QP is infeasible, the step QP and the relaxed QP together take 26
+//! iterations at the median and 51 at most, ~35 µs per tick. Before the engine, the
+//! step QP ran into the 2·10⁴ cap there, and from tick 409 the relaxed QP did too, so
+//! the arm braked off the reference trajectory: 158 unsolved ticks of ~12 ms each.
 
 use super::dense::{lu_factor, lu_solve};
+use super::dual::{DualActiveSet, DualOutcome};
 use super::kkt::{self, Dims};
 use super::{QpError, QpInfo, QpProblem, QpStatus};
 
@@ -70,8 +118,8 @@ pub struct PcSettings {
     pub tol: f64,
     /// Cap on eq.-19 projection steps per solve. Default `100_000`.
     pub max_iter: u32,
-    /// Accelerate with verified active-set solves (module docs). `false` runs the paper's
-    /// eq.-19 iteration alone. Default `true`.
+    /// Accelerate with verified active-set solves and the exact dual active-set engine
+    /// (module docs). `false` runs the paper's eq.-19 iteration alone. Default `true`.
     pub polish: bool,
     /// Eq.-19 steps before the first active-set retry; the interval doubles after each
     /// failed retry, up to 64 times this. Default `10`.
@@ -141,6 +189,8 @@ pub struct PcStats {
     pub projection_steps: u32,
     /// Active-set KKT solves.
     pub polish_solves: u32,
+    /// Constraint additions and drops of the dual active-set method (module docs).
+    pub dual_steps: u32,
 }
 
 /// Regularization of the active-set KKT solve, relative to the largest entry of the
@@ -201,6 +251,8 @@ pub struct PcSolver {
     res: Vec<f64>,
     /// Farkas certificate work vector (n).
     cert: Vec<f64>,
+    /// The exact fallback of the polish (module docs).
+    dual: DualActiveSet,
     stats: PcStats,
 }
 
@@ -253,6 +305,7 @@ impl PcSolver {
             sol: v(),
             res: v(),
             cert: vec![0.0; n],
+            dual: DualActiveSet::new(n, m_eq, max_ineq),
             stats: PcStats::default(),
         })
     }
@@ -330,7 +383,8 @@ impl PcSolver {
             iterations: self
                 .stats
                 .projection_steps
-                .saturating_add(self.stats.polish_solves),
+                .saturating_add(self.stats.polish_solves)
+                .saturating_add(self.stats.dual_steps),
             residual,
         }
     }
@@ -376,6 +430,7 @@ impl PcSolver {
         // failing, so a hard solve spends its time mostly in eq.-19 steps.
         let mut interval = s.polish_every;
         let mut next_polish = s.polish_every;
+        let mut dual_tried = false;
         while iter < s.max_iter {
             // One eq.-19 step from y, where r = W y + q and e = e(y) are current.
             kkt::apply_wt(problem, dims, &self.e, &mut self.t);
@@ -411,7 +466,20 @@ impl PcSolver {
                 self.y_ref[..len].copy_from_slice(&self.y[..len]);
             }
             if s.polish && iter == next_polish {
-                if let Some(ec2) = self.polish(problem, dims) {
+                // The first retry runs the exact engine (cheaper than a round of guessed
+                // KKT solves and bounded); later retries, if it had no verified answer,
+                // go back to guessing from the eq.-19 iterate.
+                if !dual_tried {
+                    dual_tried = true;
+                    match self.dual_solve(problem, dims) {
+                        Some(QpStatus::Solved) => {
+                            let ec2 = self.e[..len].iter().map(|v| v * v).sum::<f64>();
+                            return self.finish(QpStatus::Solved, ec2.sqrt());
+                        }
+                        Some(status) => return self.finish(status, e2.sqrt()),
+                        None => {}
+                    }
+                } else if let Some(ec2) = self.polish(problem, dims) {
                     return self.finish(QpStatus::Solved, ec2.sqrt());
                 }
                 interval = interval
@@ -537,6 +605,101 @@ impl PcSolver {
         self.tried_row_on[..k].copy_from_slice(&self.row_on[..k]);
         self.tried_valid = true;
         None
+    }
+
+    /// The exact fallback: the dual active-set method, warm-started from the active set
+    /// read off the iterate. `Some(Solved)` when its optimum (or the KKT solve on its
+    /// active set) passes `|e(y)|₂ ≤ tol`, which then is the iterate; `Some(Infeasible)`
+    /// when its Farkas combination passes [`farkas`]; `None` otherwise (the iterate is
+    /// left as it was).
+    fn dual_solve(&mut self, problem: &QpProblem, dims: Dims) -> Option<QpStatus> {
+        let Dims { n, m, k, .. } = dims;
+        let len = dims.len();
+        let tol = self.settings.tol;
+        self.classify(problem, dims, false);
+        self.dual.clear_preferences();
+        for i in 0..n {
+            match self.bound[i] {
+                Bound::Lower => self.dual.prefer(m + k + i),
+                Bound::Upper => self.dual.prefer(m + k + n + i),
+                Bound::Free => {}
+            }
+        }
+        for j in 0..k {
+            if self.row_on[j] {
+                self.dual.prefer(m + j);
+            }
+        }
+        // Each step adds or drops one of m + k + 2n constraints; the method is finite,
+        // and a cap this generous only guards against rounding-induced cycling.
+        let cap = 8 * (m + k + 2 * n) as u32 + 16;
+        let outcome = self.dual.solve(problem, dims, 1e-3 * tol, cap);
+        self.stats.dual_steps = self.stats.dual_steps.saturating_add(self.dual.steps);
+        match outcome {
+            DualOutcome::Optimal => {
+                // y = [x; mu; nu] from its multipliers (mu = u on J x = d, nu = u on
+                // A x ≤ b, with the signs of SPEC §2), then the same test as any iterate.
+                self.yc[..len].fill(0.0);
+                self.yc[..n].copy_from_slice(self.dual.x());
+                self.bound.fill(Bound::Free);
+                self.row_on[..k].fill(false);
+                let (act, u) = self.dual.active_set();
+                for (&c, &uc) in act.iter().zip(u) {
+                    if c < m + k {
+                        self.yc[n + c] = uc;
+                    }
+                    if c >= m && c < m + k {
+                        self.row_on[c - m] = true;
+                    } else if c >= m + k && c < m + k + n {
+                        self.bound[c - m - k] = Bound::Lower;
+                    } else if c >= m + k + n {
+                        self.bound[c - m - k - n] = Bound::Upper;
+                    }
+                }
+                if self.accept_candidate(problem, dims) {
+                    return Some(QpStatus::Solved);
+                }
+                // Rounding in the updates can leave the residual just above tol; the KKT
+                // solve with refinement on the same active set removes it.
+                self.stats.polish_solves = self.stats.polish_solves.saturating_add(1);
+                if self.solve_active_set(problem, dims) && self.accept_candidate(problem, dims) {
+                    return Some(QpStatus::Solved);
+                }
+                None
+            }
+            DualOutcome::Infeasible => {
+                let lambda = self.dual.certificate();
+                self.yc[..len].fill(0.0);
+                self.yc[n..n + m + k].copy_from_slice(&lambda[..m + k]);
+                let proved = farkas(
+                    problem,
+                    dims,
+                    &self.yc,
+                    None,
+                    &mut self.cert,
+                    self.settings.infeasibility_tol,
+                );
+                proved.then_some(QpStatus::Infeasible)
+            }
+            DualOutcome::Failed => None,
+        }
+    }
+
+    /// Projects the candidate `yc` onto Ω and makes it the iterate if it passes
+    /// `|e(y)|₂ ≤ tol`.
+    fn accept_candidate(&mut self, problem: &QpProblem, dims: Dims) -> bool {
+        let len = dims.len();
+        let tol2 = self.settings.tol * self.settings.tol;
+        self.yp[..len].copy_from_slice(&self.yc[..len]);
+        kkt::project(problem, dims, &mut self.yp);
+        let ep2 = kkt::natural_residual(problem, dims, &self.yp, &mut self.rp, &mut self.ep);
+        if ep2 <= tol2 {
+            self.y[..len].copy_from_slice(&self.yp[..len]);
+            self.r[..len].copy_from_slice(&self.rp[..len]);
+            self.e[..len].copy_from_slice(&self.ep[..len]);
+            return true;
+        }
+        false
     }
 
     /// Solves the KKT system of the QP with the classified bounds fixed and the classified
