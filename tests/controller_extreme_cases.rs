@@ -8,7 +8,7 @@
 //! the status promises: a solved or relaxed command within that step's eq.-13 bounds, a
 //! braking command equal to `clamp(−kv·dq, ddq_min, ddq_max)`.
 //!
-//! The runs use `dt = 10 ms` to keep the unsolvable steps (each up to the solver's cap) cheap.
+//! The runs use the default `dt = 1 ms`.
 
 use aloa::{
     simulate, Controller, ControllerSettings, Obstacle, Path, PlanarCurve, Robot, Scene,
@@ -16,7 +16,7 @@ use aloa::{
 };
 use nalgebra::{Point3, Vector3};
 
-const DT: f64 = 0.01;
+const DT: f64 = 1e-3;
 
 /// The checks shared by every run (module docs); returns the summary.
 fn check_run(
