@@ -44,10 +44,8 @@ fn check_run(
                 .all(|v| v.is_finite()),
             "step {k}: non-finite state or command"
         );
-        for i in 0..n {
-            worst = worst
-                .max(ddq[i] - lim.ddq_max[i])
-                .max(lim.ddq_min[i] - ddq[i]);
+        for (i, &x) in ddq.iter().enumerate() {
+            worst = worst.max(x - lim.ddq_max[i]).max(lim.ddq_min[i] - x);
         }
         if matches!(
             traj.status[k],

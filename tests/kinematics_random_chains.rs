@@ -231,7 +231,7 @@ fn check(
         let product = &jd * &dq;
         let scale = product.amax().max(1.0);
         prop_assert!(
-            (bias - &product).amax() < 1e-12 * scale,
+            (bias - product).amax() < 1e-12 * scale,
             "Jdot·dq recursion vs matrix on body {body}"
         );
         let second = (position(&robot, &mut data, &(&q + &dq * H2), body, &local)
