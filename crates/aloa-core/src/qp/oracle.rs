@@ -120,6 +120,22 @@ impl ClarabelOracle {
             };
         }
         let kk = kept.len();
+        if n == 0 {
+            // No variable: Clarabel cannot factor an empty system (it indexes out of
+            // bounds). `J x = d` holds iff `d = 0`; every row was settled above.
+            self.k = k;
+            self.y[..dims.len()].fill(0.0);
+            let solved = problem.d.iter().all(|&v| v == 0.0);
+            return QpInfo {
+                status: if solved {
+                    QpStatus::Solved
+                } else {
+                    QpStatus::Infeasible
+                },
+                iterations: 0,
+                residual: if solved { 0.0 } else { f64::NAN },
+            };
+        }
 
         // Upper triangle of Q, column by column.
         let mut p_col = vec![0usize; n + 1];
