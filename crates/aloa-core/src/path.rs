@@ -194,7 +194,8 @@ impl WaypointPath {
     ///
     /// # Errors
     /// Fewer than one waypoint besides the origin, non-finite values, a non-positive
-    /// duration, or two consecutive waypoints that coincide.
+    /// duration, two consecutive waypoints that coincide, or a path so long (beyond
+    /// ~1e154 m) that its spline would overflow.
     pub fn new(waypoints: &[Vector3<f64>], duration: f64) -> Result<Self, AloaError> {
         if !(duration.is_finite() && duration > 0.0) {
             return Err(AloaError::InvalidSetting {
@@ -226,6 +227,15 @@ impl WaypointPath {
                 });
             }
             knots.push(knots.last().unwrap() + h);
+        }
+        // The spline squares its knot spacings: beyond ~1e154 m they overflow and the path
+        // would evaluate to NaN.
+        let length = *knots.last().unwrap();
+        if !(length * length).is_finite() {
+            return Err(AloaError::InvalidSetting {
+                name: "waypoints",
+                reason: format!("the path is {length:e} m long; its square must be finite"),
+            });
         }
         let second = natural_spline_second_derivatives(&knots, &points);
         Ok(Self {
