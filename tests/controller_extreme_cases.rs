@@ -352,3 +352,35 @@ fn joints_beyond_their_velocity_limits_brake_back_within_them() {
         "the controller never takes over again: {s:?}"
     );
 }
+
+#[test]
+fn braking_without_acceleration_limits_stays_finite() {
+    // Without acceleration limits the braking command −kv·dq is not clamped, and for a
+    // huge (finite) dq it overflowed to ∓inf (found by the `step` fuzz target).
+    let text: String = aloa::robot::PA10_URDF
+        .lines()
+        .filter(|l| !l.contains("acceleration_limit"))
+        .collect::<Vec<_>>()
+        .join("\n");
+    let robot = Robot::from_urdf_str(&text, None, None).unwrap();
+    assert!(robot.limits().ddq_max.iter().all(|v| v.is_infinite()));
+    let mut ctrl = Controller::new(
+        &robot,
+        &Scene::paper_window(),
+        ControllerSettings::default(),
+    )
+    .unwrap();
+    let q: Vec<f64> = robot.home().iter().copied().collect();
+    let dq = [1e308, -1e308, 3.8e211, 0.0, -0.0, 1.0, f64::MAX, -f64::MAX];
+    let nan = Vector3::new(f64::NAN, 0.0, 0.0);
+    let out = ctrl
+        .step(&q, &dq, &nan, &Vector3::zeros(), &Vector3::zeros())
+        .unwrap();
+    assert_eq!(out.status, StepStatus::InvalidInput);
+    let ddq = ctrl.ddq();
+    assert!(ddq.iter().all(|v| v.is_finite()), "{ddq:?}");
+    assert_eq!(ddq[0], -f64::MAX);
+    assert_eq!(ddq[1], f64::MAX);
+    assert_eq!(ddq[2], -25.0 * 3.8e211);
+    assert_eq!(ddq[5], -25.0);
+}

@@ -517,14 +517,17 @@ impl Controller {
 
     /// The braking command: `ddq_i = clamp(−kv dq_i, ddq_min_i, ddq_max_i)` — full
     /// deceleration while moving fast, easing to rest without overshoot (`kv` of eq. 13);
-    /// a non-finite `dq_i` gets 0.
+    /// a non-finite `dq_i` gets 0. Without an acceleration limit `−kv dq_i` can overflow;
+    /// it then saturates at `∓f64::MAX`.
     fn brake(&mut self, dq: &[f64]) {
         let lim = self.robot.limits();
         let kv = self.settings.coefficients.kv;
         for (i, out) in self.ddq.iter_mut().enumerate() {
             let v = dq[i];
             *out = if v.is_finite() {
-                (-kv * v).clamp(lim.ddq_min[i], lim.ddq_max[i])
+                (-kv * v)
+                    .clamp(-f64::MAX, f64::MAX)
+                    .clamp(lim.ddq_min[i], lim.ddq_max[i])
             } else {
                 0.0
             };
