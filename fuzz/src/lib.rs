@@ -1,0 +1,203 @@
+//! Shared pieces of the fuzz targets: the contracts every input must meet, the seed
+//! robots, and a float type that reaches the interesting values (NaN, ±∞, extremes,
+//! denormals) as often as ordinary ones.
+//!
+//! The contracts, checked after every call:
+//! - a URDF either loads or is a `UrdfError`; a loaded robot has consistent limits and a
+//!   home inside them, and a controller built on it with default settings steps;
+//! - `Controller::step` returns `Err` only for wrong sizes; its command is finite, and
+//!   under ALOA within `[ddq_min, ddq_max]` (and within the eq.-13 bounds when solved);
+//!   `InvalidInput` exactly when an input is not finite.
+
+use aloa_core::{Controller, ControllerSettings, Robot, Scene, Scheme, StepOutput, StepStatus};
+use arbitrary::Arbitrary;
+use nalgebra::Vector3;
+
+/// The PA10-with-tool of the paper.
+pub const PA10_URDF: &str = aloa_core::robot::PA10_URDF;
+/// The Franka Emika Panda.
+pub const PANDA_URDF: &str = aloa_core::robot::PANDA_URDF;
+
+/// A 6-joint chain mixing prismatic and revolute joints with skewed axes and offsets, and
+/// no acceleration limits (so the command bounds are infinite).
+pub const MIXED_URDF: &str = r#"<robot name="mixed">
+  <link name="l0"/><link name="l1"/><link name="l2"/><link name="l3"/><link name="l4"/>
+  <link name="l5"/><link name="l6"/><link name="flange"/><link name="tool"/>
+  <joint name="j1" type="revolute"><parent link="l0"/><child link="l1"/>
+    <origin xyz="0 0 0.2" rpy="0.1 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="2"/></joint>
+  <joint name="j2" type="prismatic"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0.1 0.05 0.1" rpy="0 0.3 0"/><axis xyz="1 1 0"/><limit lower="-0.5" upper="0.5" velocity="1"/></joint>
+  <joint name="j3" type="continuous"><parent link="l2"/><child link="l3"/>
+    <origin xyz="0 0.3 0" rpy="0.5 -0.2 0.7"/><axis xyz="0.2 -0.4 1"/></joint>
+  <joint name="j4" type="prismatic"><parent link="l3"/><child link="l4"/>
+    <origin xyz="0.05 0 0.25" rpy="-0.4 0 0.1"/><axis xyz="0 0 1"/><limit lower="0" upper="0.4" velocity="1"/></joint>
+  <joint name="j5" type="revolute"><parent link="l4"/><child link="l5"/>
+    <origin xyz="0 0 0.2" rpy="1.5707963 0 0"/><axis xyz="0 1 0"/><limit lower="-2" upper="2" velocity="3"/></joint>
+  <joint name="fix" type="fixed"><parent link="l5"/><child link="l6"/>
+    <origin xyz="0.1 0 0.05" rpy="0 0.2 0"/></joint>
+  <joint name="j6" type="revolute"><parent link="l6"/><child link="flange"/>
+    <origin xyz="0 0.1 0.1" rpy="0 0 0"/><axis xyz="1 0 0"/><limit lower="-2" upper="2" velocity="3"/>
+    <aloa:acceleration_limit xmlns:aloa="urn:aloa" value="4.0"/></joint>
+  <joint name="tool_fix" type="fixed"><parent link="flange"/><child link="tool"/>
+    <origin xyz="0.03 0.02 0.15" rpy="0.3 0.2 0.1"/></joint>
+</robot>"#;
+
+/// The seed documents, in a fixed order.
+pub fn seed_urdfs() -> [String; 4] {
+    [
+        PA10_URDF.to_string(),
+        PANDA_URDF.to_string(),
+        MIXED_URDF.to_string(),
+        // The PA10 without its acceleration limits: unbounded commands.
+        PA10_URDF
+            .lines()
+            .filter(|l| !l.contains("acceleration_limit"))
+            .collect::<Vec<_>>()
+            .join("\n"),
+    ]
+}
+
+/// Values that break arithmetic, in a fixed order.
+pub const SPECIALS: [f64; 18] = [
+    0.0,
+    -0.0,
+    f64::NAN,
+    f64::INFINITY,
+    f64::NEG_INFINITY,
+    f64::MAX,
+    f64::MIN,
+    f64::MIN_POSITIVE,
+    5e-324,
+    1e-300,
+    1e300,
+    -1e300,
+    1e9,
+    1.0,
+    -1.0,
+    0.05,
+    0.12,
+    std::f64::consts::PI,
+];
+
+/// A float drawn so that special values are common: a small fixed-point number, any bit
+/// pattern, or one of [`SPECIALS`].
+#[derive(Arbitrary, Debug, Clone, Copy)]
+pub enum F {
+    /// `v / 1000`: within ±32.8, the range of real states and settings.
+    Small(i16),
+    /// Any `f64`, NaN payloads included.
+    Raw(f64),
+    /// One of [`SPECIALS`].
+    Special(u8),
+}
+
+impl F {
+    pub fn get(self) -> f64 {
+        match self {
+            F::Small(v) => v as f64 / 1000.0,
+            F::Raw(x) => x,
+            F::Special(k) => SPECIALS[k as usize % SPECIALS.len()],
+        }
+    }
+}
+
+/// `default` unless the fuzzer supplies a value.
+pub fn or(v: Option<F>, default: f64) -> f64 {
+    v.map_or(default, F::get)
+}
+
+/// Checks the step contract (module docs) for one call's result.
+pub fn check_step(ctrl: &Controller, inputs_finite: bool, out: &StepOutput) {
+    let robot = ctrl.robot();
+    let lim = robot.limits();
+    let ddq = ctrl.ddq();
+    assert_eq!(ddq.len(), robot.dof());
+    assert!(
+        ddq.iter().all(|v| v.is_finite()),
+        "non-finite command {ddq:?} ({out:?})"
+    );
+    assert_eq!(
+        out.status == StepStatus::InvalidInput,
+        !inputs_finite,
+        "InvalidInput must flag exactly the non-finite inputs ({out:?})"
+    );
+    assert!(
+        out.residual.is_finite() || !out.status.is_solved(),
+        "{out:?}"
+    );
+    if ctrl.settings().scheme == Scheme::Man && out.status.is_solved() {
+        return; // MAN is the unbounded baseline: J⁺d ignores the limits by design.
+    }
+    let tol = |b: f64| 1e-9 * (1.0 + b.abs());
+    for i in 0..ddq.len() {
+        let (lo, hi) = (lim.ddq_min[i], lim.ddq_max[i]);
+        assert!(
+            ddq[i] >= lo - tol(lo) && ddq[i] <= hi + tol(hi),
+            "joint {i}: command {} outside [{lo}, {hi}] ({out:?})",
+            ddq[i]
+        );
+    }
+    if out.status.is_solved() {
+        let qp = ctrl.last_qp();
+        for i in 0..ddq.len() {
+            let (lo, hi) = (qp.lower[i], qp.upper[i]);
+            assert!(
+                ddq[i] >= lo - tol(lo) && ddq[i] <= hi + tol(hi),
+                "joint {i}: solved command {} outside the eq.-13 bounds [{lo}, {hi}]",
+                ddq[i]
+            );
+        }
+    }
+}
+
+/// Checks a freshly loaded robot (module docs): limits, home, link bodies, and that a
+/// default controller steps at home and at a moving state with finite, bounded commands.
+pub fn check_loaded_robot(robot: &Robot) {
+    let n = robot.dof();
+    assert!(n > 0);
+    let lim = robot.limits();
+    for i in 0..n {
+        assert!(
+            lim.q_min[i] < lim.q_max[i],
+            "joint {i}: empty position range"
+        );
+        assert!(
+            lim.dq_max[i] > 0.0 && lim.dq_min[i] == -lim.dq_max[i],
+            "joint {i}: dq limits"
+        );
+        assert!(
+            lim.ddq_max[i] > 0.0 && lim.ddq_min[i] == -lim.ddq_max[i],
+            "joint {i}: ddq limits"
+        );
+        let h = robot.home()[i];
+        assert!(
+            h.is_finite() && h >= lim.q_min[i] && h <= lim.q_max[i],
+            "joint {i}: home {h}"
+        );
+    }
+    for link in robot.links() {
+        assert!(link.body <= n);
+    }
+    for c in robot.collision_primitives() {
+        assert!(c.body <= n && c.radius >= 0.0);
+    }
+    // The solver's cap is lowered so that loading dominates; `step` is fuzzed on its own.
+    let mut settings = ControllerSettings::default();
+    settings.pc.max_iter = 500;
+    for scene in [Scene::paper_point(), Scene::paper_window()] {
+        let mut ctrl = Controller::new(robot, &scene, settings.clone())
+            .expect("default settings build a controller for any loaded robot");
+        let q: Vec<f64> = robot.home().iter().copied().collect();
+        let r = ctrl.kinematics_at(&q).tip_position().coords;
+        let z = Vector3::zeros();
+        let dq = vec![0.0; n];
+        // Absurd (finite) origins can overflow the tip position: then the step must say so.
+        let finite = r.iter().all(|v| v.is_finite());
+        let out = ctrl.step(&q, &dq, &r, &z, &z).expect("sizes are right");
+        check_step(&ctrl, finite, &out);
+        let dq: Vec<f64> = (0..n).map(|i| 0.3 * ((i as f64) * 1.7).sin()).collect();
+        let ddr = Vector3::new(0.1, -0.2, 0.05);
+        let out = ctrl.step(&q, &dq, &r, &z, &ddr).expect("sizes are right");
+        check_step(&ctrl, finite, &out);
+    }
+}
