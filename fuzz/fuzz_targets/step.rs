@@ -56,6 +56,8 @@ struct SettingsSpec {
     radii: Option<Vec<F>>,
 }
 
+// Decoded once per input and kept in a short Vec: boxing the large variant buys nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Arbitrary, Debug)]
 enum Tick {
     /// A state and reference set outright: offsets from home and from the tip.
@@ -150,7 +152,7 @@ fn settings(s: &SettingsSpec) -> ControllerSettings {
     ControllerSettings {
         scheme: if s.man { Scheme::Man } else { Scheme::Aloa },
         // Clarabel is the slow cross-check: one input in eight.
-        solver: if s.solver % 8 == 0 {
+        solver: if s.solver.is_multiple_of(8) {
             QpSolverKind::Clarabel
         } else {
             QpSolverKind::Pc

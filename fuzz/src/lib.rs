@@ -129,22 +129,20 @@ pub fn check_step(ctrl: &Controller, inputs_finite: bool, out: &StepOutput) {
         return; // MAN is the unbounded baseline: J⁺d ignores the limits by design.
     }
     let tol = |b: f64| 1e-9 * (1.0 + b.abs());
-    for i in 0..ddq.len() {
+    for (i, &x) in ddq.iter().enumerate() {
         let (lo, hi) = (lim.ddq_min[i], lim.ddq_max[i]);
         assert!(
-            ddq[i] >= lo - tol(lo) && ddq[i] <= hi + tol(hi),
-            "joint {i}: command {} outside [{lo}, {hi}] ({out:?})",
-            ddq[i]
+            x >= lo - tol(lo) && x <= hi + tol(hi),
+            "joint {i}: command {x} outside [{lo}, {hi}] ({out:?})"
         );
     }
     if out.status.is_solved() {
         let qp = ctrl.last_qp();
-        for i in 0..ddq.len() {
+        for (i, &x) in ddq.iter().enumerate() {
             let (lo, hi) = (qp.lower[i], qp.upper[i]);
             assert!(
-                ddq[i] >= lo - tol(lo) && ddq[i] <= hi + tol(hi),
-                "joint {i}: solved command {} outside the eq.-13 bounds [{lo}, {hi}]",
-                ddq[i]
+                x >= lo - tol(lo) && x <= hi + tol(hi),
+                "joint {i}: solved command {x} outside the eq.-13 bounds [{lo}, {hi}]"
             );
         }
     }
