@@ -26,7 +26,7 @@
 //! but the reference's acceleration flips sign there (`phi''(0) = -phi''(T)`), a finite
 //! jump every 10 s that the tracking law absorbs.
 
-use aloa::{scenario, Controller, Path, Robot, Scheme, StepStatus};
+use aloa::{integrate, scenario, Controller, Path, Robot, Scheme, StepStatus};
 use std::time::Instant;
 
 const DT: f64 = 1e-3;
@@ -135,13 +135,12 @@ fn main() {
                 .position(|&s| s == out.status)
                 .expect("a known status");
             counts[slot] += 1;
-            for i in 0..n {
-                if ddq[i] > lim.ddq_max[i] + 1e-9 || ddq[i] < lim.ddq_min[i] - 1e-9 {
+            for (i, &x) in ddq.iter().enumerate() {
+                if x > lim.ddq_max[i] + 1e-9 || x < lim.ddq_min[i] - 1e-9 {
                     ddq_outside += 1;
                 }
-                q[i] += dq[i] * DT + 0.5 * ddq[i] * DT * DT;
-                dq[i] += ddq[i] * DT;
             }
+            integrate(&mut q, &mut dq, ddq, DT);
             k += 1;
         }
         for (t, c) in totals.iter_mut().zip(counts) {
