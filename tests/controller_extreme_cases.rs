@@ -155,6 +155,15 @@ fn path_too_fast_for_ddq_max_is_relaxed_and_stays_within_the_acceleration_bounds
         "a path 25 times too fast cannot be tracked: {s:?}"
     );
     assert!(s.max_error > 1e-2, "the tip falls behind: {s:?}");
+    let relaxed = traj
+        .status
+        .iter()
+        .filter(|&&st| st == StepStatus::Relaxed)
+        .count();
+    assert!(
+        relaxed > 0,
+        "the relaxed QP takes the unsolvable steps: {s:?}"
+    );
     check_recorded_bounds(&robot, &scene, &settings, &traj, &path, 7);
 }
 
