@@ -410,7 +410,7 @@ impl Controller {
         let j = &self.jacobian;
         // J Jᵀ as a sum of column outer products: `j.transpose()` would allocate.
         let jjt: Matrix3<f64> = j.column_iter().map(|c| c * c.transpose()).sum();
-        match jjt.cholesky() {
+        match jjt.cholesky().filter(full_rank) {
             Some(ch) => {
                 let lambda = ch.solve(&Vector3::from_column_slice(self.qp.d.as_slice()));
                 self.ddq.gemv_tr(1.0, j, &lambda, 0.0);
@@ -517,17 +517,32 @@ impl Controller {
 
     /// The braking command: `ddq_i = clamp(−kv dq_i, ddq_min_i, ddq_max_i)` — full
     /// deceleration while moving fast, easing to rest without overshoot (`kv` of eq. 13);
-    /// a non-finite `dq_i` gets 0.
+    /// a non-finite `dq_i` gets 0. Without an acceleration limit `−kv dq_i` can overflow;
+    /// it then saturates at `∓f64::MAX`.
     fn brake(&mut self, dq: &[f64]) {
         let lim = self.robot.limits();
         let kv = self.settings.coefficients.kv;
         for (i, out) in self.ddq.iter_mut().enumerate() {
             let v = dq[i];
             *out = if v.is_finite() {
-                (-kv * v).clamp(lim.ddq_min[i], lim.ddq_max[i])
+                (-kv * v)
+                    .clamp(-f64::MAX, f64::MAX)
+                    .clamp(lim.ddq_min[i], lim.ddq_max[i])
             } else {
                 0.0
             };
         }
     }
+}
+
+/// `false` when `J Jᵀ` is singular up to rounding. Forming `J Jᵀ` perturbs its eigenvalues
+/// by about `ε·σ_max²`, i.e. `J`'s singular values by about `√ε·σ_max ≈ 1.5e-8·σ_max`; a
+/// Cholesky pivot (of the size of a singular value of `J`) below `1e-8` of the largest is
+/// that noise. At the fully stretched arm the factorisation succeeds on it, and MAN would
+/// command 1e14 rad/s².
+fn full_rank(ch: &nalgebra::Cholesky<f64, nalgebra::U3>) -> bool {
+    let l = ch.l_dirty();
+    let pivots = [l[(0, 0)], l[(1, 1)], l[(2, 2)]];
+    let max = pivots.iter().copied().fold(0.0, f64::max);
+    pivots.iter().all(|&p| p > 1e-8 * max)
 }
