@@ -291,8 +291,10 @@ fn singular_arm_under_man_is_a_numerical_error_not_a_huge_command() {
 }
 
 #[test]
-fn joints_at_or_beyond_their_position_limits_brake_within_the_acceleration_bounds() {
-    // Joint 2 exactly at its upper limit, joint 4 0.1 rad beyond it: eq. 13's bounds cross.
+fn joints_at_or_beyond_their_position_limits_decelerate_back_inside() {
+    // Joint 2 exactly at its upper limit, joint 4 0.1 rad beyond it: eq. 13 asks more than
+    // ddq_max to push them back, so they get the full ddq_min, and the arm comes back
+    // inside its limits instead of freezing there.
     let robot = Robot::pa10();
     let lim = robot.limits();
     let mut q0: Vec<f64> = robot.home().iter().copied().collect();
@@ -307,23 +309,67 @@ fn joints_at_or_beyond_their_position_limits_brake_within_the_acceleration_bound
         ..options(10.0)
     };
     let (traj, s) = check_run(&robot, &mut ctrl, &path, &opts);
+    let n = robot.dof();
     assert_eq!(
-        traj.status[0],
-        StepStatus::Infeasible,
-        "crossed bounds are infeasible at once"
+        traj.ddq[1], lim.ddq_min[1],
+        "full deceleration of joint 2 at once"
+    );
+    assert_eq!(
+        traj.ddq[3], lim.ddq_min[3],
+        "full deceleration of joint 4 at once"
     );
     assert!(
         s.q_violations.count > 0,
         "the start is beyond a limit: {s:?}"
     );
+    let back = (0..traj.len())
+        .find(|&k| (0..n).all(|i| traj.q_at(k)[i] <= lim.q_max[i]))
+        .expect("the joints come back within their position limits");
+    // 0.1 rad at 0.3 rad/s² from rest: sqrt(2·0.1/0.3) ≈ 0.82 s.
+    assert!(
+        traj.t[back] < 1.0,
+        "back within the limits at {} s",
+        traj.t[back]
+    );
+    assert!(
+        traj.status[back..].iter().any(|st| st.is_solved()),
+        "the controller takes over again: {s:?}"
+    );
     check_recorded_bounds(&robot, &scene, &settings, &traj, &path, 7);
 }
 
 #[test]
-fn joints_beyond_their_velocity_limits_brake_back_within_them() {
-    // Joint 1 starts 5 % over its velocity limit: eq. 13's bounds cross, braking
-    // decelerates at ddq_max until the velocity is back within its limit, and the
-    // controller takes over again.
+fn a_joint_resting_inside_its_margin_is_not_stuck() {
+    // Joint 1 at rest 0.05 rad from its limit, inside the 0.1 rad margin: eq. 13 alone would
+    // cross the bounds (−1.25 vs −0.3) every step and braking at rest commands 0 forever.
+    let robot = Robot::pa10();
+    let lim = robot.limits();
+    let mut q0: Vec<f64> = robot.home().iter().copied().collect();
+    q0[0] = lim.q_max[0] - 0.05;
+    let mut ctrl = Controller::new(
+        &robot,
+        &Scene::paper_window(),
+        ControllerSettings::default(),
+    )
+    .unwrap();
+    let opts = SimOptions {
+        q0: Some(q0.clone()),
+        ..options(3.0)
+    };
+    let (traj, _) = check_run(&robot, &mut ctrl, &PlanarCurve::circle(), &opts);
+    let last = traj.q_at(traj.len() - 1)[0];
+    assert!(
+        last < lim.q_max[0] - 0.1,
+        "joint 1 left the margin band: {last} vs {}",
+        q0[0]
+    );
+    assert!(traj.status.iter().filter(|st| st.is_solved()).count() > 2000);
+}
+
+#[test]
+fn joints_beyond_their_velocity_limits_decelerate_back_within_them() {
+    // Joint 1 starts 5 % over its velocity limit: it decelerates at ddq_max until the
+    // velocity is back within its limit, while the controller keeps tracking.
     let robot = Robot::pa10();
     let lim = robot.limits();
     let mut dq0 = vec![0.0; robot.dof()];
@@ -335,11 +381,7 @@ fn joints_beyond_their_velocity_limits_brake_back_within_them() {
         ..options(3.0)
     };
     let (traj, s) = check_run(&robot, &mut ctrl, &PlanarCurve::circle(), &opts);
-    assert_eq!(
-        traj.status[0],
-        StepStatus::Infeasible,
-        "crossed bounds are infeasible at once"
-    );
+    assert_eq!(traj.ddq[0], lim.ddq_min[0], "full deceleration at once");
     assert!(s.dq_violations.count > 0, "{s:?}");
     let n = robot.dof();
     let back = (0..traj.len())
@@ -352,10 +394,6 @@ fn joints_beyond_their_velocity_limits_brake_back_within_them() {
         traj.t[back]
     );
     let later_solved = traj.status[back..].iter().filter(|s| s.is_solved()).count();
-    eprintln!(
-        "velocity back within its limit at t = {} s; solved afterwards: {later_solved}",
-        traj.t[back]
-    );
     assert!(
         later_solved > 0,
         "the controller never takes over again: {s:?}"

@@ -146,8 +146,17 @@ pub fn obstacle_row(
 /// Eq. 13: bounds on `ddq` that fold in position, velocity and acceleration limits.
 ///
 /// `eta_plus = min(kp (q_max − m − q), kv (dq_max − dq), ddq_max)` and symmetrically
-/// `eta_minus`. They cross (`eta_minus > eta_plus`) only when the state is already past a
-/// limit; the solver then reports the QP infeasible.
+/// `eta_minus`.
+///
+/// Past a limit (a joint inside its margin `m`, or faster than `dq_max`) eq. 13 asks for
+/// more deceleration than `ddq_max` allows: `eta_plus < ddq_min` (or `eta_minus > ddq_max`),
+/// and the bounds cross. Both bounds are therefore clamped into `[ddq_min, ddq_max]`,
+/// which changes nothing for a state within the limits (there `eta_plus ≥ ddq_min` and
+/// `eta_minus ≤ ddq_max` already) and, past one, commands the strongest deceleration the
+/// acceleration limit allows instead of an infeasible QP; without it a joint resting just
+/// inside its margin would stay there, every step infeasible. The bounds still cross when
+/// a position limit and a velocity limit pull a joint opposite ways; the solver then
+/// reports the QP infeasible.
 #[allow(clippy::too_many_arguments)]
 pub fn joint_bounds(
     settings: &SchemeSettings,
@@ -159,11 +168,12 @@ pub fn joint_bounds(
 ) {
     let (kp, kv, m) = (settings.kp, settings.kv, settings.margin);
     for i in 0..q.len() {
+        let (a_min, a_max) = (limits.ddq_min[i], limits.ddq_max[i]);
         upper[i] = (kp * (limits.q_max[i] - m - q[i]))
             .min(kv * (limits.dq_max[i] - dq[i]))
-            .min(limits.ddq_max[i]);
+            .clamp(a_min, a_max);
         lower[i] = (kp * (limits.q_min[i] + m - q[i]))
             .max(kv * (limits.dq_min[i] - dq[i]))
-            .max(limits.ddq_min[i]);
+            .clamp(a_min, a_max);
     }
 }
