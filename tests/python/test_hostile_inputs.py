@@ -284,20 +284,7 @@ def test_bounds_may_be_infinite_on_their_open_side_but_never_nan():
         assert isinstance(call(f, with_bad_entry(valid, -open_side)), ValueError), name
 
 
-@pytest.mark.parametrize(
-    "dtype",
-    [
-        pytest.param(
-            name,
-            marks=pytest.mark.xfail(
-                strict=True,
-                reason="numpy's cast to float64 accepts it silently (complex drops the "
-                "imaginary part with a warning)",
-            ),
-        )
-        for name in NON_NUMERIC_DTYPES
-    ],
-)
+@pytest.mark.parametrize("dtype", list(NON_NUMERIC_DTYPES))
 def test_arrays_of_non_numeric_dtype_are_refused(pa10, dtype):
     value = NON_NUMERIC_DTYPES[dtype]
     ctrl = aloa.Controller(pa10, aloa.Scene.paper("window"))

@@ -31,11 +31,33 @@ fn shape_str(shape: &[usize]) -> String {
     }
 }
 
+/// numpy casts complex (dropping the imaginary part), dates, durations, strings, bytes and
+/// one-field records to float64 without complaint; none of them is a number a robot
+/// should move by, so an array of such a dtype is refused by name.
+fn refuse_non_numeric(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<()> {
+    let Ok(dtype) = obj.getattr("dtype") else {
+        return Ok(());
+    };
+    let kind: String = match dtype.getattr("kind").and_then(|k| k.extract()) {
+        Ok(k) => k,
+        Err(_) => return Ok(()),
+    };
+    if matches!(kind.as_str(), "c" | "M" | "m" | "U" | "S" | "V") {
+        let dtype_name = dtype.str().map(|s| s.to_string()).unwrap_or_default();
+        return Err(value_error(
+            name,
+            format!("expected an array of real numbers, got dtype {dtype_name}"),
+        ));
+    }
+    Ok(())
+}
+
 /// `obj` as a float64 array of any shape.
 fn as_array<'py>(
     obj: &Bound<'py, PyAny>,
     name: &str,
 ) -> PyResult<PyArrayLikeDyn<'py, f64, AllowTypeChange>> {
+    refuse_non_numeric(obj, name)?;
     obj.extract::<PyArrayLikeDyn<'py, f64, AllowTypeChange>>()
         .map_err(|e| {
             let type_name = obj
