@@ -7,6 +7,7 @@ use aloa::kinematics::{
     forward_kinematics, point_bias_acceleration, point_jacobian, point_jacobian_dot,
 };
 use aloa::{KinematicsData, Robot};
+use common::kinematics_fd::{jacobian, jacobian_dot_fd, jacobian_fd, rel_err};
 use common::Rng;
 use nalgebra::{DVector, Matrix3xX, Point3, Vector3};
 
@@ -46,38 +47,6 @@ fn random_state(robot: &Robot, rng: &mut Rng) -> (DVector<f64>, DVector<f64>) {
     (q, dq)
 }
 
-/// World position of `local` on `body` at configuration `q`.
-fn position(
-    robot: &Robot,
-    data: &mut KinematicsData,
-    q: &DVector<f64>,
-    body: usize,
-    local: &Vector3<f64>,
-) -> Vector3<f64> {
-    let zero = DVector::zeros(robot.dof());
-    forward_kinematics(robot, data, q.as_view(), zero.as_view());
-    data.point_world(body, local).coords
-}
-
-fn jacobian_at(
-    robot: &Robot,
-    data: &mut KinematicsData,
-    q: &DVector<f64>,
-    dq: &DVector<f64>,
-    body: usize,
-    local: &Vector3<f64>,
-) -> Matrix3xX<f64> {
-    forward_kinematics(robot, data, q.as_view(), dq.as_view());
-    let p = data.point_world(body, local);
-    let mut j = Matrix3xX::zeros(robot.dof());
-    point_jacobian(robot, data, body, &p, &mut j);
-    j
-}
-
-fn rel_err(a: &Matrix3xX<f64>, b: &Matrix3xX<f64>) -> f64 {
-    (a - b).amax() / b.amax().max(1.0)
-}
-
 /// Test points: the tip, and the middle of every link segment, each with its body.
 fn test_points(robot: &Robot) -> Vec<(usize, Vector3<f64>, String)> {
     let n = robot.dof();
@@ -107,18 +76,8 @@ fn check_robot(robot: &Robot, seed: u64, configs: usize) {
     for _ in 0..configs {
         let (q, dq) = random_state(robot, &mut rng);
         for (body, local, what) in test_points(robot) {
-            let j = jacobian_at(robot, &mut data, &q, &dq, body, &local);
-            // dp/dq_i by central differences.
-            let mut j_fd = Matrix3xX::zeros(n);
-            for i in 0..n {
-                let (mut qp, mut qm) = (q.clone(), q.clone());
-                qp[i] += H;
-                qm[i] -= H;
-                let col = (position(robot, &mut data, &qp, body, &local)
-                    - position(robot, &mut data, &qm, body, &local))
-                    / (2.0 * H);
-                j_fd.set_column(i, &col);
-            }
+            let j = jacobian(robot, &mut data, &q, &dq, body, &local);
+            let j_fd = jacobian_fd(robot, &mut data, &q, body, &local, H);
             assert!(
                 rel_err(&j, &j_fd) < REL_TOL,
                 "{}: J of {what} at q={q:?}: err {}",
@@ -127,9 +86,7 @@ fn check_robot(robot: &Robot, seed: u64, configs: usize) {
             );
 
             // dJ/dt along dq by central differences in time: J(q ± h dq).
-            let jd_fd = (jacobian_at(robot, &mut data, &(&q + &dq * H), &dq, body, &local)
-                - jacobian_at(robot, &mut data, &(&q - &dq * H), &dq, body, &local))
-                / (2.0 * H);
+            let jd_fd = jacobian_dot_fd(robot, &mut data, &q, &dq, body, &local, H);
             forward_kinematics(robot, &mut data, q.as_view(), dq.as_view());
             let p = data.point_world(body, &local);
             let mut jd = Matrix3xX::zeros(n);

@@ -6,9 +6,11 @@
 //! and `Jdot·dq` with the second difference of the position along `q + t·dq` (at `ddq = 0`
 //! the point's acceleration is exactly `Jdot·dq`).
 
-use aloa::kinematics::{
-    forward_kinematics, point_bias_acceleration, point_jacobian, point_jacobian_dot,
-};
+mod common;
+
+use common::kinematics_fd::{jacobian, jacobian_dot_fd, jacobian_fd, position, rel_err};
+
+use aloa::kinematics::{forward_kinematics, point_bias_acceleration, point_jacobian_dot};
 use aloa::{KinematicsData, Robot};
 use nalgebra::{DVector, Matrix3xX, Vector3};
 use proptest::prelude::*;
@@ -126,37 +128,6 @@ impl Chain {
     }
 }
 
-fn position(
-    robot: &Robot,
-    data: &mut KinematicsData,
-    q: &DVector<f64>,
-    body: usize,
-    local: &Vector3<f64>,
-) -> Vector3<f64> {
-    let zero = DVector::zeros(robot.dof());
-    forward_kinematics(robot, data, q.as_view(), zero.as_view());
-    data.point_world(body, local).coords
-}
-
-fn jacobian(
-    robot: &Robot,
-    data: &mut KinematicsData,
-    q: &DVector<f64>,
-    dq: &DVector<f64>,
-    body: usize,
-    local: &Vector3<f64>,
-) -> Matrix3xX<f64> {
-    forward_kinematics(robot, data, q.as_view(), dq.as_view());
-    let p = data.point_world(body, local);
-    let mut j = Matrix3xX::zeros(robot.dof());
-    point_jacobian(robot, data, body, &p, &mut j);
-    j
-}
-
-fn rel_err(a: &Matrix3xX<f64>, b: &Matrix3xX<f64>) -> f64 {
-    (a - b).amax() / b.amax().max(1.0)
-}
-
 /// Runs every check on one chain, state and test point; `Err` names what failed.
 fn check(
     chain: &Chain,
@@ -190,16 +161,7 @@ fn check(
     }
     for (body, local) in points {
         let j = jacobian(&robot, &mut data, &q, &dq, body, &local);
-        let mut j_fd = Matrix3xX::zeros(n);
-        for i in 0..n {
-            let (mut qp, mut qm) = (q.clone(), q.clone());
-            qp[i] += H;
-            qm[i] -= H;
-            let col = (position(&robot, &mut data, &qp, body, &local)
-                - position(&robot, &mut data, &qm, body, &local))
-                / (2.0 * H);
-            j_fd.set_column(i, &col);
-        }
+        let j_fd = jacobian_fd(&robot, &mut data, &q, body, &local, H);
         prop_assert!(
             rel_err(&j, &j_fd) < 1e-6,
             "J on body {body}: err {}",
@@ -213,9 +175,7 @@ fn check(
             );
         }
 
-        let jd_fd = (jacobian(&robot, &mut data, &(&q + &dq * H), &dq, body, &local)
-            - jacobian(&robot, &mut data, &(&q - &dq * H), &dq, body, &local))
-            / (2.0 * H);
+        let jd_fd = jacobian_dot_fd(&robot, &mut data, &q, &dq, body, &local, H);
         forward_kinematics(&robot, &mut data, q.as_view(), dq.as_view());
         let p = data.point_world(body, &local);
         let mut jd = Matrix3xX::zeros(n);

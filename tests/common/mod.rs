@@ -6,6 +6,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod alloc_counter;
+pub mod kinematics_fd;
 
 use aloa::QpProblem;
 
