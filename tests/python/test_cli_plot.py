@@ -147,3 +147,15 @@ def test_simulate_command_loads_a_urdf_and_reports_bad_files(tmp_path, capsys):
         cli.main(["simulate", "--robot", str(tmp_path / "none.urdf"), "--out", str(tmp_path)]) == 2
     )
     assert "cannot read URDF" in capsys.readouterr().err
+
+
+def test_the_console_script_and_python_m_aloa_start_the_command_line():
+    import shutil
+    import subprocess
+    import sys
+
+    script = shutil.which("aloa") or "aloa"
+    for cmd in ([sys.executable, "-m", "aloa", "--help"], [script, "--help"]):
+        out = subprocess.run(cmd, capture_output=True, text=True, timeout=60, check=False)
+        assert out.returncode == 0, (cmd, out.stderr)
+        assert "reproduce" in out.stdout and "simulate" in out.stdout
