@@ -3,7 +3,9 @@
 //! (distance between sets is 1-Lipschitz in that displacement), through contact and
 //! penetration included.
 
-use aloa_core::distance::{DistanceData, LinkCapsule, Obstacle, Scene, PAPER_WINDOW_VERTICES};
+mod common;
+
+use aloa_core::distance::{DistanceData, LinkCapsule, Scene};
 use nalgebra::{Isometry3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
 const STEPS: usize = 4000;
@@ -21,37 +23,10 @@ fn chain_q0() -> [Point3<f64>; 5] {
 }
 
 fn mixed_scene() -> Scene {
-    let window = PAPER_WINDOW_VERTICES
-        .iter()
-        .map(|&v| Point3::from(v))
-        .collect();
-    Scene::new(vec![
-        Obstacle::window(window).unwrap(),
-        Obstacle::point(Point3::new(-0.35, -0.08, 0.32)).unwrap(),
-        Obstacle::sphere(Point3::new(0.1, 0.05, 0.8), 0.04).unwrap(),
-        Obstacle::cuboid(
-            Isometry3::from_parts(
-                Translation3::new(-0.2, 0.03, 0.2),
-                UnitQuaternion::from_euler_angles(0.2, 0.1, 0.4),
-            ),
-            Vector3::new(0.05, 0.04, 0.06),
-        )
-        .unwrap(),
-        Obstacle::capsule(
-            Point3::new(0.3, -0.1, 0.9),
-            Point3::new(-0.1, 0.2, 1.1),
-            0.03,
-        )
-        .unwrap(),
-        Obstacle::convex_hull(vec![
-            Point3::new(0.0, 0.0, 0.6),
-            Point3::new(0.1, 0.0, 0.6),
-            Point3::new(0.0, 0.1, 0.6),
-            Point3::new(0.03, 0.03, 0.7),
-        ])
-        .unwrap(),
-        Obstacle::segment(Point3::new(-0.5, 0.1, 0.5), Point3::new(0.5, 0.1, 0.5)).unwrap(),
-    ])
+    common::scenes::every_shape_scene(Isometry3::from_parts(
+        Translation3::new(-0.2, 0.03, 0.2),
+        UnitQuaternion::from_euler_angles(0.2, 0.1, 0.4),
+    ))
 }
 
 /// The chain moved by a smooth rigid motion at time `t ∈ [0, 1]`.

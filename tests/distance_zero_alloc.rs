@@ -3,7 +3,7 @@
 
 mod common;
 
-use aloa_core::distance::{DistanceData, LinkCapsule, Obstacle, Scene, PAPER_WINDOW_VERTICES};
+use aloa_core::distance::{DistanceData, LinkCapsule, Scene};
 use common::alloc_counter::{allocations_during, Counting};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
@@ -12,34 +12,7 @@ static GLOBAL: Counting = Counting;
 
 #[test]
 fn compute_and_set_pose_do_not_allocate() {
-    let window = PAPER_WINDOW_VERTICES
-        .iter()
-        .map(|&v| Point3::from(v))
-        .collect();
-    let mut scene = Scene::new(vec![
-        Obstacle::window(window).unwrap(),
-        Obstacle::point(Point3::new(-0.35, -0.08, 0.32)).unwrap(),
-        Obstacle::sphere(Point3::new(0.1, 0.05, 0.8), 0.04).unwrap(),
-        Obstacle::cuboid(
-            Isometry3::translation(-0.2, 0.0, 0.2),
-            Vector3::new(0.05, 0.04, 0.06),
-        )
-        .unwrap(),
-        Obstacle::capsule(
-            Point3::new(0.3, -0.1, 0.9),
-            Point3::new(-0.1, 0.2, 1.1),
-            0.03,
-        )
-        .unwrap(),
-        Obstacle::convex_hull(vec![
-            Point3::new(0.0, 0.0, 0.6),
-            Point3::new(0.1, 0.0, 0.6),
-            Point3::new(0.0, 0.1, 0.6),
-            Point3::new(0.03, 0.03, 0.7),
-        ])
-        .unwrap(),
-        Obstacle::segment(Point3::new(-0.5, 0.1, 0.5), Point3::new(0.5, 0.1, 0.5)).unwrap(),
-    ]);
+    let mut scene = common::scenes::every_shape_scene(Isometry3::translation(-0.2, 0.0, 0.2));
     let base: Vec<Isometry3<f64>> = scene.obstacles().iter().map(|o| *o.pose()).collect();
     let chain = [
         Point3::new(0.0, 0.0, 0.0),

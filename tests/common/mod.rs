@@ -7,6 +7,7 @@
 
 pub mod alloc_counter;
 pub mod kinematics_fd;
+pub mod scenes;
 
 use aloa::QpProblem;
 
