@@ -134,7 +134,7 @@ fn simulate_moves_obstacles_and_records_their_poses() {
     };
     let mut ctrl = Controller::new(&robot, &scene, cbf(dt)).unwrap();
     let tr = simulate(&mut ctrl, &PlanarCurve::circle(), &options, None).unwrap();
-    let s = tr.summary(robot.limits(), 0.05);
+    let s = tr.summary();
     assert!(s.min_distance >= 0.05, "came to {}", s.min_distance);
     assert!(s.limits_respected());
     assert_eq!(tr.obstacle_poses.len(), tr.len() * 2);

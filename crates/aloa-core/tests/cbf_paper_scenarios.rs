@@ -27,10 +27,7 @@ fn the_papers_scenarios_under_cbf_keep_their_distance_limits_and_track() {
                 ..SimOptions::default()
             };
             let tr = simulate(&mut ctrl, &sc.path.curve(), &options, None).unwrap();
-            let s = tr.summary(
-                robot.limits(),
-                d_safe - ControllerSettings::default().cbf.barrier_margin,
-            );
+            let s = tr.summary();
             let ctx = format!("{} at {dt}: {s:?}", sc.name);
             assert!(s.min_distance >= d_safe - 5e-4, "{ctx}");
             assert!(s.collision_intervals.is_empty(), "{ctx}");

@@ -2,7 +2,7 @@
 //! and returns its table and per-run records as plain Python data. The package's
 //! `aloa.campaign` adds the progress bar.
 
-use crate::controller::{parse_scheme, settings_from};
+use crate::settings::settings_from;
 use crate::convert::scalar;
 use crate::errors::{catch, from_core, guard, internal, value_error};
 use crate::path::PyPath;
@@ -116,7 +116,12 @@ pub fn run_campaign<'py>(
                 .map_err(|_| value_error("schemes", "expected a sequence of scheme names"))?
                 .collect::<PyResult<_>>()?;
             list.iter()
-                .map(parse_scheme)
+                .map(|v| {
+                    let name: String = v
+                        .extract()
+                        .map_err(|_| value_error("schemes", "expected scheme names"))?;
+                    name.parse::<aloa_core::Scheme>().map_err(from_core)
+                })
                 .collect::<PyResult<Vec<_>>>()?
         }
         _ => vec![

@@ -240,8 +240,7 @@ impl Campaign {
             &options,
             None,
         )?;
-        let d_inner = self.spec.settings.coefficients.d_inner;
-        let s = traj.summary(self.spec.robot.limits(), d_inner);
+        let s = traj.summary();
         let mut status_counts = [0u32; StepStatus::ALL.len()];
         for (slot, (_, count)) in status_counts.iter_mut().zip(s.status_counts.iter()) {
             *slot = *count as u32;

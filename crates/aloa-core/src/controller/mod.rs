@@ -26,7 +26,9 @@ mod cbf;
 mod settings;
 mod status;
 
-pub use settings::{ControllerSettings, Fallback};
+pub use settings::{
+    setting, ControllerSettings, Fallback, Setting, SettingKind, SettingValue, SETTINGS,
+};
 pub use status::{StepOutput, StepStatus};
 
 use crate::distance::{DistanceData, LinkShape, Scene};
@@ -65,13 +67,14 @@ pub struct Controller {
 }
 
 impl Controller {
-    /// A controller with the paper's link model (segments between chain points).
+    /// A controller checking the robot's link shapes ([`Robot::link_geometry`]: the paper's
+    /// segments between chain points unless the robot was given others).
     pub fn new(
         robot: &Robot,
         scene: &Scene,
         settings: ControllerSettings,
     ) -> Result<Self, AloaError> {
-        Self::with_links(robot, scene, LinkGeometry::segments(robot), settings)
+        Self::with_links(robot, scene, robot.link_geometry().clone(), settings)
     }
 
     /// A controller checking the given link shapes against the scene.
@@ -87,7 +90,7 @@ impl Controller {
     ) -> Result<Self, AloaError> {
         settings.validate()?;
         let n = robot.dof();
-        links.check(n)?;
+        links.check(robot.n_bodies())?;
         let max_rows = links.len() * scene.len();
         let solver = QpSolver::new(settings.solver, n, 3, max_rows, settings.qp)?;
         let relaxed_solver = QpSolver::new(settings.solver, n + 3, 3, max_rows, settings.qp)?;

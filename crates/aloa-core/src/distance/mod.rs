@@ -17,11 +17,12 @@
 //! | [`ObstacleMotion`], [`Scene::set_velocity`], [`Scene::set_acceleration`] | how an obstacle moves now (for barriers that anticipate it) |
 //! | [`ObstacleTrajectory`] | an obstacle moving along a line or a circle over a simulation |
 //! | [`DistanceData::compute`] | all pairs of a control step; [`DistanceData::pairs`], [`DistanceData::min_distance`], [`DistanceData::min_pair`] |
-//! | [`LinkShape`], [`Capsule`] | the shape of a link (world coordinates once placed) |
+//! | [`LinkShape`], [`Capsule`], [`LinkPolytope`] | the shape of a link (world coordinates once placed): a capsule, or a box / convex hull |
 //! | [`Obstacle::contact`], [`Obstacle::distance`] | one link against one obstacle: the [`Proximity`], or its distance alone |
 //! | [`contact_features`] | the features (vertex, edge, face) carrying a pair's closest points, and how they slide |
 //! | [`contact_capsule_point`], [`contact_capsule_ball`], [`contact_capsule_segment`], [`contact_capsule_capsule`], [`contact_capsule_polyline`] | closed-form capsule queries |
 //! | [`contact_capsule_cuboid`] | capsule against a box (GJK; separating axes when penetrating) |
+//! | [`Obstacle::contact`] on a [`LinkPolytope`] | box / hull link against any obstacle (GJK; separating axes when penetrating) |
 //! | [`closest_points_segment_point`], [`closest_points_segment_segment`], [`distance_segment_point`], [`distance_segment_segment`] | the underlying closed forms |
 //!
 //! Names follow parry: `distance_*` returns the distance alone, `contact_*` the signed
@@ -55,7 +56,9 @@ mod error;
 mod feature;
 mod link;
 mod motion;
+mod link_polytope;
 mod obstacle;
+mod polytope_polytope;
 mod proximity;
 mod scene;
 mod segment_point;
@@ -72,6 +75,7 @@ pub use error::SceneError;
 pub use feature::{contact_features, ContactFeatures};
 pub use link::{Capsule, LinkShape};
 pub use motion::ObstacleMotion;
+pub use link_polytope::{ConvexModel, LinkPolytope, MAX_HULL_VERTICES};
 pub use obstacle::{Obstacle, ObstacleShape};
 pub use proximity::Proximity;
 pub use scene::{Scene, PAPER_POINT, PAPER_WINDOW_VERTICES};

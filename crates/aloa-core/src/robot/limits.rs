@@ -6,7 +6,7 @@ use crate::error::AloaError;
 use nalgebra::DVector;
 
 /// Joint limits, one entry per variable (see [`Robot::dof`]).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct JointLimits {
     pub q_min: DVector<f64>,
     pub q_max: DVector<f64>,
