@@ -12,11 +12,13 @@
 //! | `Path` | [`aloa_core::PlanarCurve`], [`aloa_core::WaypointPath`] |
 //! | `simulate`, `Trajectory` | [`aloa_core::simulate`], [`aloa_core::Trajectory`], [`aloa_core::Summary`] |
 //! | `Scenario`, `scenario` | [`aloa_core::Scenario`], [`aloa_core::scenario`] |
+//! | `run_campaign` | [`aloa_core::Campaign`] and its [`aloa_core::CampaignTable`] |
 //!
 //! Classes and exceptions all report the module `aloa`, where users import them from.
 //! numpy float64 arrays in and out ([`convert`]); errors mapped in one place ([`errors`]);
 //! no Rust panic reaches Python (every core call runs under [`errors::guard`]).
 
+mod campaign;
 mod controller;
 mod convert;
 mod errors;
@@ -47,6 +49,7 @@ fn _aloa(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<scene::PyConvexHull>()?;
     m.add_class::<scene::PyScene>()?;
     m.add_class::<scene::PyPair>()?;
+    m.add_class::<scene::PyObstacleTrajectory>()?;
     m.add_class::<controller::PyController>()?;
     m.add_class::<controller::PyStepOutput>()?;
     m.add_class::<qp::PyQpResult>()?;
@@ -56,6 +59,7 @@ fn _aloa(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<scenario::PyScenario>()?;
     m.add_function(wrap_pyfunction!(qp::solve_qp, m)?)?;
     m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(campaign::run_campaign, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::scenario, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::scenarios, m)?)?;
     m.add("SETTINGS", settings::table(py)?)?;

@@ -16,7 +16,13 @@
 //!    default to the relaxed QP (bounds and obstacle rows kept, tracking as close as they
 //!    allow, status `Relaxed`), and if that fails too, or with [`Fallback::Brake`], to the
 //!    braking command. It never returns NaN.
+//!
+//! Under `cbf` (the default scheme) steps 5–7 are the scheme's three levels
+//! ([`assemble`](crate::scheme::assemble)), tried in order: tracking exact, tracking relaxed,
+//! least barrier violation — and never a braking that ignores the obstacles; a joint outside
+//! its viable set makes a solved step `LimitRecovery`.
 
+mod cbf;
 mod settings;
 mod status;
 
@@ -36,6 +42,7 @@ use crate::scheme::{
     assemble_aloa, assemble_man, assemble_relaxed, minimum_norm_solution, pair_cutoff, Scheme,
     SchemeData, StepInput,
 };
+use cbf::CbfWorkspace;
 use nalgebra::{DVector, DVectorView, Vector3};
 
 /// The ALOA controller. See the module documentation.
@@ -55,6 +62,8 @@ pub struct Controller {
     relaxed: QpProblem,
     relaxed_solver: QpSolver,
     ddq: DVector<f64>,
+    /// The `cbf` scheme's workspace (only under that scheme).
+    cbf: Option<Box<CbfWorkspace>>,
 }
 
 impl Controller {
@@ -85,6 +94,10 @@ impl Controller {
         let max_rows = links.len() * scene.len();
         let solver = QpSolver::new(settings.solver, n, 3, max_rows, settings.qp)?;
         let relaxed_solver = QpSolver::new(settings.solver, n + 3, 3, max_rows, settings.qp)?;
+        let cbf = match settings.scheme {
+            Scheme::Cbf => Some(Box::new(CbfWorkspace::new(robot, max_rows, &settings)?)),
+            _ => None,
+        };
         Ok(Self {
             robot: robot.clone(),
             scene: scene.clone(),
@@ -99,6 +112,7 @@ impl Controller {
             relaxed: QpProblem::new(n + 3, 3, max_rows),
             relaxed_solver,
             ddq: DVector::zeros(n),
+            cbf,
         })
     }
 
@@ -127,9 +141,13 @@ impl Controller {
         self.ddq.as_slice()
     }
     /// The QP of the last step (`Q, p, J, d, A, b, lower, upper`; rows `0..n_ineq` of `A`).
-    /// Under MAN only `J`, `d` are meaningful (no rows, infinite bounds).
+    /// Under MAN only `J`, `d` are meaningful (no rows, infinite bounds); under `cbf` it is
+    /// the first level's QP (tracking exact, barrier rows, viable bounds).
     pub fn last_qp(&self) -> &QpProblem {
-        &self.qp
+        match &self.cbf {
+            Some(cbf) => cbf.last_qp(),
+            None => &self.qp,
+        }
     }
     /// The kinematics of the last step's state.
     pub fn kinematics(&self) -> &KinematicsData {
@@ -160,6 +178,25 @@ impl Controller {
     /// Forgets the solver's warm start (e.g. after a jump in the state).
     pub fn reset(&mut self) {
         self.solver.reset();
+        if let Some(cbf) = &mut self.cbf {
+            cbf.reset();
+        }
+    }
+
+    /// Sets the control period the `cbf` scheme plans over (see
+    /// [`ControllerSettings::dt`]).
+    ///
+    /// # Errors
+    /// [`AloaError::InvalidSetting`] unless `dt` is finite and positive.
+    pub fn set_dt(&mut self, dt: f64) -> Result<(), AloaError> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(AloaError::InvalidSetting {
+                name: "dt",
+                reason: "must be finite and positive".into(),
+            });
+        }
+        self.settings.dt = dt;
+        Ok(())
     }
 
     /// One control tick: joint accelerations for state `(q, dq)` and tip reference
@@ -200,6 +237,9 @@ impl Controller {
             active_pairs: 0,
             min_distance: f64::NAN,
             tracking_error: f64::NAN,
+            recovering_joints: 0,
+            barrier_margin: f64::INFINITY,
+            barrier_violation: 0.0,
         };
         let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
         if !(finite(q)
@@ -243,6 +283,8 @@ impl Controller {
             robot: &self.robot,
             kin: &self.kin,
             links: &self.links,
+            placed: &self.placed,
+            scene: &self.scene,
             pairs: self.distances.pairs(),
             n_obstacles: self.scene.len(),
             q: qv,
@@ -271,6 +313,11 @@ impl Controller {
                 }
                 out.active_pairs = self.qp.n_ineq;
                 self.solve(&mut out, dq);
+            }
+            Scheme::Cbf => {
+                if let Some(cbf) = self.cbf.as_deref_mut() {
+                    cbf.step(&input, &self.settings, &mut out, &mut self.ddq);
+                }
             }
         }
         Ok(out)

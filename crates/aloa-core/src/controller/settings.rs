@@ -3,12 +3,13 @@
 
 use crate::error::{parse_name, AloaError};
 use crate::qp::{PcSettings, QpSettings, QpSolverKind};
-use crate::scheme::{Scheme, SchemeSettings};
+use crate::scheme::{CbfSettings, Scheme, SchemeSettings};
 
-/// Everything a controller can be told, with the paper's defaults.
+/// Everything a controller can be told, with defaults: the `cbf` scheme, and the paper's
+/// coefficients (SPEC §1).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ControllerSettings {
-    /// ALOA (default) or the MAN baseline.
+    /// `cbf` (the default), the paper's ALOA, or its MAN baseline.
     pub scheme: Scheme,
     /// The eq.-19 solver (default) or the Clarabel cross-check.
     pub solver: QpSolverKind,
@@ -18,12 +19,19 @@ pub struct ControllerSettings {
     /// caps the eq.-19 solver at 20 000 iterations per step (a control tick cannot wait
     /// longer; the paper's runs need far fewer).
     pub qp: QpSettings,
-    /// What to command when the QP is not solved (infeasible or cap reached).
+    /// What to command when the QP is not solved (infeasible or cap reached). The `cbf`
+    /// scheme has its own levels and never brakes ignoring obstacles; it ignores this.
     pub on_failure: Fallback,
     /// Weight ρ of the tracking residual in the relaxed QP of [`Fallback::RelaxTracking`].
     /// Default 1e6: large enough that the tip still tracks to ~1e-6 of the demand, small
     /// enough to keep the relaxed QP well conditioned.
     pub relax_weight: f64,
+    /// The `cbf` scheme's coefficients (barrier, braking, null-space damping and posture).
+    pub cbf: CbfSettings,
+    /// The control period (s) the `cbf` scheme plans over (viable bounds, sampled barrier):
+    /// the time between two `step` calls. [`simulate`](crate::simulate) sets it to its
+    /// `dt`. Default 0.001.
+    pub dt: f64,
 }
 
 /// The command when a step's QP is not solved.
@@ -63,7 +71,7 @@ impl std::str::FromStr for Fallback {
 impl Default for ControllerSettings {
     fn default() -> Self {
         Self {
-            scheme: Scheme::Aloa,
+            scheme: Scheme::Cbf,
             solver: QpSolverKind::Pc,
             coefficients: SchemeSettings::default(),
             qp: QpSettings {
@@ -75,6 +83,8 @@ impl Default for ControllerSettings {
             },
             on_failure: Fallback::RelaxTracking,
             relax_weight: 1e6,
+            cbf: CbfSettings::default(),
+            dt: 1e-3,
         }
     }
 }
@@ -86,6 +96,13 @@ impl ControllerSettings {
         if !(self.relax_weight.is_finite() && self.relax_weight > 0.0) {
             return Err(AloaError::InvalidSetting {
                 name: "relax_weight",
+                reason: "must be finite and positive".into(),
+            });
+        }
+        self.cbf.validate()?;
+        if !(self.dt.is_finite() && self.dt > 0.0) {
+            return Err(AloaError::InvalidSetting {
+                name: "dt",
                 reason: "must be finite and positive".into(),
             });
         }
@@ -210,15 +227,16 @@ macro_rules! float_setting {
 
 /// Every setting of a [`ControllerSettings`] that a front end can read or write by name,
 /// in a fixed order: the scheme and the solver, then eq. 6's and eq. 13's coefficients, the
-/// distance thresholds, the solver's tolerance and cap, and the fallback.
+/// distance thresholds, the solver's tolerance and cap, the fallback, and the `cbf`
+/// scheme's control period and coefficients.
 ///
 /// `tol` and `max_iter` write both solvers' values and read the one of the solver in use;
 /// `polish` is the eq.-19 solver's.
-pub const SETTINGS: [Setting; 14] = [
+pub const SETTINGS: [Setting; 20] = [
     Setting {
         name: "scheme",
-        kind: SettingKind::Choice(&["aloa", "man"]),
-        doc: "the scheme: the paper's ALOA, or its MAN baseline",
+        kind: SettingKind::Choice(&["cbf", "aloa", "man"]),
+        doc: "the scheme: cbf (SPEC 8), the paper's ALOA, or its MAN baseline",
         keyword: false,
         get: |s| SettingValue::Choice(s.scheme.as_str()),
         set: |s, v| {
@@ -328,5 +346,35 @@ pub const SETTINGS: [Setting; 14] = [
         "relax_weight",
         "weight of the tracking residual in the relaxed QP",
         |s| s.relax_weight
+    ),
+    float_setting!(
+        "dt",
+        "cbf: the control period it plans over, s (simulate sets it)",
+        |s| s.dt
+    ),
+    float_setting!(
+        "barrier_rate",
+        "cbf: how fast a pair's braking margin may shrink, 1/s",
+        |s| s.cbf.barrier_rate
+    ),
+    float_setting!(
+        "brake_fraction",
+        "cbf: share of the acceleration limits braking plans with",
+        |s| s.cbf.brake_fraction
+    ),
+    float_setting!(
+        "barrier_margin",
+        "cbf: distance kept above d_inner, m",
+        |s| s.cbf.barrier_margin
+    ),
+    float_setting!(
+        "damping",
+        "cbf: null-space damping of joint velocities, 1/s",
+        |s| s.cbf.damping
+    ),
+    float_setting!(
+        "posture",
+        "cbf: null-space pull towards the home posture, 1/s^2",
+        |s| s.cbf.posture
     ),
 ];
