@@ -1,5 +1,6 @@
 //! The settings table: every entry reads and writes its own field of `ControllerSettings`
-//! and nothing else, its defaults are SPEC §1's, its choices are exactly the enums' names,
+//! and nothing else, its defaults are SPEC §1's (and §8's for the cbf rows, cbf being the
+//! default scheme), its choices are exactly the enums' names,
 //! and a value of the wrong kind is refused by name.
 
 use aloa_core::qp::QpSolverKind;
@@ -9,8 +10,8 @@ use aloa_core::{
 
 #[test]
 fn defaults_are_the_papers() {
-    let want: [(&str, SettingValue<'static>); 14] = [
-        ("scheme", SettingValue::Choice("aloa")),
+    let want: [(&str, SettingValue<'static>); 20] = [
+        ("scheme", SettingValue::Choice("cbf")),
         ("solver", SettingValue::Choice("pc")),
         ("alpha", SettingValue::Float(1.75)),
         ("beta", SettingValue::Float(1.75)),
@@ -24,6 +25,12 @@ fn defaults_are_the_papers() {
         ("polish", SettingValue::Flag(true)),
         ("on_failure", SettingValue::Choice("relax")),
         ("relax_weight", SettingValue::Float(1e6)),
+        ("dt", SettingValue::Float(1e-3)),
+        ("barrier_rate", SettingValue::Float(10.0)),
+        ("brake_fraction", SettingValue::Float(0.5)),
+        ("barrier_margin", SettingValue::Float(1e-3)),
+        ("damping", SettingValue::Float(4.0)),
+        ("posture", SettingValue::Float(4.0)),
     ];
     let got: Vec<_> = SETTINGS
         .iter()
@@ -35,7 +42,7 @@ fn defaults_are_the_papers() {
         .filter(|s| s.keyword)
         .map(|s| s.name)
         .collect();
-    assert_eq!(keywords.len(), 12);
+    assert_eq!(keywords.len(), 18);
     assert!(!keywords.contains(&"scheme") && !keywords.contains(&"solver"));
 }
 

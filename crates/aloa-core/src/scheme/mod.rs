@@ -74,8 +74,8 @@ pub enum Scheme {
 }
 
 impl Scheme {
-    /// Every scheme, in a fixed order (for messages and settings tables).
-    pub const ALL: [Scheme; 3] = [Scheme::Aloa, Scheme::Man, Scheme::Cbf];
+    /// Every scheme, the default first (for messages and settings tables).
+    pub const ALL: [Scheme; 3] = [Scheme::Cbf, Scheme::Aloa, Scheme::Man];
 
     /// Lowercase name (`"aloa"`, `"man"`, `"cbf"`).
     pub const fn as_str(self) -> &'static str {
