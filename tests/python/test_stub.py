@@ -39,22 +39,36 @@ def shown(value: object) -> str:
     return str(value)
 
 
+# Settings that `simulate` and `Scenario.simulate` take as their own parameters (the run's
+# dt sets the controller's), so their `**settings` must not repeat them.
+RUN_PARAMETERS = ("dt",)
+
+
 def settings_block(table: list[dict]) -> str:
     by_name = {s["name"]: s for s in table}
+    keywords = [s for s in table if s["keyword"]]
+
+    def entry(s: dict) -> str:
+        kind = literal(s["choices"]) if s["type"] == "choice" else TYPES[s["type"]]
+        return f"    {s['name']}: {kind}  # {s['doc']} ({shown(s['default'])})\n"
+
     lines = [
         BEGIN,
         f"SchemeName = {literal(by_name['scheme']['choices'])}\n",
         f"SolverName = {literal(by_name['solver']['choices'])}\n",
         "\n",
-        "class Settings(TypedDict, total=False):\n",
-        '    """Keyword settings of ``Controller``, ``simulate`` and ``Scenario.simulate``."""\n',
+        "class RunSettings(TypedDict, total=False):\n",
+        '    """Keyword settings of ``simulate`` and ``Scenario.simulate``."""\n',
         "\n",
     ]
-    for s in table:
-        if not s["keyword"]:
-            continue
-        kind = literal(s["choices"]) if s["type"] == "choice" else TYPES[s["type"]]
-        lines.append(f"    {s['name']}: {kind}  # {s['doc']} ({shown(s['default'])})\n")
+    lines += [entry(s) for s in keywords if s["name"] not in RUN_PARAMETERS]
+    lines += [
+        "\n",
+        "class Settings(RunSettings, total=False):\n",
+        '    """Keyword settings of ``Controller``: a run\'s, and its own control period."""\n',
+        "\n",
+    ]
+    lines += [entry(s) for s in keywords if s["name"] in RUN_PARAMETERS]
     lines.append(END)
     return "".join(lines)
 

@@ -51,8 +51,8 @@ class ChainJoint(TypedDict):
 SchemeName = Literal["cbf", "aloa", "man"]
 SolverName = Literal["pc", "clarabel"]
 
-class Settings(TypedDict, total=False):
-    """Keyword settings of ``Controller``, ``simulate`` and ``Scenario.simulate``."""
+class RunSettings(TypedDict, total=False):
+    """Keyword settings of ``simulate`` and ``Scenario.simulate``."""
 
     alpha: float  # eq. 6 velocity gain (1.75)
     beta: float  # eq. 6 position gain (1.75)
@@ -66,12 +66,16 @@ class Settings(TypedDict, total=False):
     polish: bool  # verified active-set acceleration of eq. 19 (True)
     on_failure: Literal["relax", "brake"]  # on an unsolved QP: relax tracking, or brake ("relax")
     relax_weight: float  # weight of the tracking residual in the relaxed QP (1e6)
-    dt: float  # cbf: the control period it plans over, s (simulate sets it) (0.001)
     barrier_rate: float  # cbf: how fast a pair's braking margin may shrink, 1/s (10)
     brake_fraction: float  # cbf: share of the acceleration limits braking plans with (0.5)
     barrier_margin: float  # cbf: distance kept above d_inner, m (0.001)
     damping: float  # cbf: null-space damping of joint velocities, 1/s (4)
     posture: float  # cbf: null-space pull towards the home posture, 1/s^2 (4)
+
+class Settings(RunSettings, total=False):
+    """Keyword settings of ``Controller``: a run's, and its own control period."""
+
+    dt: float  # cbf: the control period it plans over, s (simulate sets it) (0.001)
 # --- end of the generated block ---
 
 class SettingInfo(TypedDict):
@@ -586,7 +590,7 @@ def simulate(
     solver: SolverName | None = None,
     progress: Callable[[int, int], object] | None = None,
     obstacle_trajectories: dict[int, ObstacleTrajectory] | None = None,
-    **settings: Unpack[Settings],
+    **settings: Unpack[RunSettings],
 ) -> Trajectory: ...
 
 @final
@@ -647,7 +651,7 @@ class Scenario:
         duration: float | None = None,
         solver: SolverName | None = None,
         progress: Callable[[int, int], object] | None = None,
-        **settings: Unpack[Settings],
+        **settings: Unpack[RunSettings],
     ) -> Trajectory: ...
 
 def scenario(name: str) -> Scenario: ...
