@@ -790,7 +790,7 @@ fn main() {
          - DAQP {} (C, from the PyPI sdist): {} with `{}`; `daqp_quadprog` with `daqp_default_settings`\n\
          - OSQP (C, crate `osqp` 0.6 = OSQP 0.6.3, built by osqp-sys' CMake build (RelWithDebInfo, `-O2 -g`), QDLDL): eps_abs = eps_rel = 1e-9, polishing on, warm start off\n\
          - Clarabel.rs 0.11 (Rust, `--release`): default settings (tol 1e-8)\n\
-         - ProxQP: not built here (C++ with Eigen; no Rust binding on crates.io)\n",
+         - ProxQP: not measured natively (no Rust binding on crates.io; its PyPI sdist builds through scikit-build and CMake with Eigen, which this harness does not attempt); the Python-level table above has it\n",
         std::thread::available_parallelism().map_or(0, |n| n.get()),
         command_line("rustc", &["--version"]),
         env!("DAQP_VERSION"),
