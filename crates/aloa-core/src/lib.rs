@@ -26,6 +26,7 @@
 //! | [`path`] | desired tip paths with exact derivatives |
 //! | [`sim`] | whole-trajectory simulation and its summary |
 //! | [`scenario`](mod@scenario) | the paper's eight scenarios |
+//! | [`campaign`] | randomised scenes near the free motion, schemes side by side, and their table |
 //! | [`error`] | set-up errors |
 //!
 //! ```
@@ -35,10 +36,11 @@
 //! let mut ctrl = Controller::new(&robot, &fig3.obstacle.scene(), fig3.settings()).unwrap();
 //! let options = SimOptions { duration: Some(0.5), dt: 0.01, ..SimOptions::default() };
 //! let traj = simulate(&mut ctrl, &fig3.path.curve(), &options, None).unwrap();
-//! let summary = traj.summary(robot.limits(), 0.05);
+//! let summary = traj.summary();
 //! assert!(summary.collision_intervals.is_empty());
 //! ```
 
+pub mod campaign;
 pub mod controller;
 pub mod distance;
 pub mod error;
@@ -51,7 +53,11 @@ pub mod scenario;
 pub mod scheme;
 pub mod sim;
 
-pub use controller::{Controller, ControllerSettings, Fallback, StepOutput, StepStatus};
+pub use campaign::{Campaign, CampaignSpec, CampaignTable, RunOutcome, SceneSpec};
+pub use controller::{
+    setting, Controller, ControllerSettings, Fallback, Setting, SettingKind, SettingValue,
+    StepOutput, StepStatus, SETTINGS,
+};
 pub use distance::{
     Capsule, DistanceData, LinkShape, Obstacle, ObstacleShape, Pair, Proximity, Scene, SceneError,
 };

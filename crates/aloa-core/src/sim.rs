@@ -6,9 +6,11 @@
 //! Every record buffer is allocated once, up front. A step that is not solved does not stop
 //! the run: its status is recorded and the [`Summary`] counts it.
 
-use crate::controller::{Controller, StepStatus};
+use crate::controller::{Controller, ControllerSettings, StepStatus};
+use crate::distance::ObstacleTrajectory;
 use crate::error::AloaError;
 use crate::path::Path;
+use crate::robot::JointLimits;
 use nalgebra::Vector3;
 use std::ops::ControlFlow;
 use std::time::Instant;
@@ -24,6 +26,11 @@ pub struct SimOptions {
     pub q0: Option<Vec<f64>>,
     /// Initial joint velocities. Default: zero.
     pub dq0: Option<Vec<f64>>,
+    /// Obstacles that move: `(index in the scene, trajectory from its pose at the start)`.
+    /// Before every step the obstacle is moved and told how it moves
+    /// ([`Scene::set_pose`](crate::Scene::set_pose), [`Scene::set_motion`](crate::Scene::set_motion)),
+    /// so that a scheme that anticipates motion (`cbf`) sees its `v_O`, `a_O`. Default: none.
+    pub obstacle_trajectories: Vec<(usize, ObstacleTrajectory)>,
 }
 
 impl Default for SimOptions {
@@ -33,14 +40,20 @@ impl Default for SimOptions {
             dt: 1e-3,
             q0: None,
             dq0: None,
+            obstacle_trajectories: Vec::new(),
         }
     }
 }
 
-/// Every step of a run, in step order. Joint arrays are row-major: step `k`, joint `i` at
-/// `k * dof + i`.
+/// Every step of a run, in step order, and what the run was run with. Joint arrays are
+/// row-major: step `k`, joint `i` at `k * dof + i`.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Trajectory {
+    /// The controller's settings (its `d_inner` is [`summary`](Self::summary)'s collision
+    /// threshold).
+    pub settings: ControllerSettings,
+    /// The robot's joint limits ([`summary`](Self::summary) checks q, dq, ddq against them).
+    pub limits: JointLimits,
     pub dof: usize,
     pub dt: f64,
     pub t: Vec<f64>,
@@ -55,6 +68,9 @@ pub struct Trajectory {
     pub iterations: Vec<u32>,
     pub residual: Vec<f64>,
     pub active_pairs: Vec<u32>,
+    /// Pose of every obstacle at every step, `[x, y, z, qx, qy, qz, qw]` (step `k`, obstacle
+    /// `i` at `k * n_obstacles + i`) — recorded only when some obstacle moves, else empty.
+    pub obstacle_poses: Vec<[f64; 7]>,
     /// Wall-clock time of the run (s).
     pub wall_time: f64,
     /// `true` if the progress callback stopped the run before its end.
@@ -139,6 +155,8 @@ pub fn simulate(
             reason: "must be finite and positive".into(),
         });
     }
+    // The cbf scheme plans over the control period: it is this run's dt.
+    controller.set_dt(dt)?;
     let duration = options.duration.unwrap_or_else(|| path.duration());
     if !(duration.is_finite() && duration >= 0.0) {
         return Err(AloaError::InvalidSetting {
@@ -157,9 +175,30 @@ pub fn simulate(
     let mut q = init(options.q0.as_deref(), robot.home().as_slice(), n, "q0")?;
     let mut dq = init(options.dq0.as_deref(), &vec![0.0; n], n, "dq0")?;
 
+    let n_obstacles = controller.scene().len();
+    for &(i, traj) in &options.obstacle_trajectories {
+        if i >= n_obstacles {
+            return Err(AloaError::IndexOutOfRange {
+                what: "moving obstacle",
+                index: i,
+                len: n_obstacles,
+            });
+        }
+        traj.validate()?;
+    }
+    // Each moving obstacle's pose at the start, which its trajectory starts from.
+    let starts: Vec<_> = options
+        .obstacle_trajectories
+        .iter()
+        .map(|&(i, _)| *controller.scene().obstacles()[i].pose())
+        .collect();
+    let moving = !options.obstacle_trajectories.is_empty();
+
     let start = controller.kinematics_at(&q).tip_position();
     let rows = steps + 1;
     let mut tr = Trajectory {
+        settings: controller.settings().clone(),
+        limits: robot.limits().clone(),
         dof: n,
         dt,
         t: Vec::with_capacity(rows),
@@ -174,12 +213,25 @@ pub fn simulate(
         iterations: Vec::with_capacity(rows),
         residual: Vec::with_capacity(rows),
         active_pairs: Vec::with_capacity(rows),
+        obstacle_poses: Vec::with_capacity(if moving { rows * n_obstacles } else { 0 }),
         wall_time: 0.0,
         interrupted: false,
     };
     let clock = Instant::now();
     for k in 0..=steps {
         let t = k as f64 * dt;
+        for (&(i, traj), start) in options.obstacle_trajectories.iter().zip(&starts) {
+            let (pose, motion) = traj.at(start, t);
+            let scene = controller.scene_mut();
+            scene.set_pose(i, pose)?;
+            scene.set_motion(i, motion)?;
+        }
+        if moving {
+            for o in controller.scene().obstacles() {
+                let (p, r) = (o.pose().translation.vector, o.pose().rotation.coords);
+                tr.obstacle_poses.push([p.x, p.y, p.z, r.x, r.y, r.z, r.w]);
+            }
+        }
         let reference = path.evaluate(t, &start);
         let out = controller.step(&q, &dq, &reference.r, &reference.dr, &reference.ddr)?;
         let ddq = controller.ddq();
@@ -252,8 +304,15 @@ impl Trajectory {
         &self.q[k * self.dof..(k + 1) * self.dof]
     }
 
-    /// Summarises the run against the robot's limits and the collision threshold `d_inner`.
-    pub fn summary(&self, limits: &crate::robot::JointLimits, d_inner: f64) -> Summary {
+    /// Summarises the run against its robot's joint limits and its settings' `d_inner`
+    /// (closer counts as a collision).
+    pub fn summary(&self) -> Summary {
+        self.summary_with(self.settings.coefficients.d_inner)
+    }
+
+    /// [`summary`](Self::summary) with another collision threshold `d_inner` (m).
+    pub fn summary_with(&self, d_inner: f64) -> Summary {
+        let limits = &self.limits;
         let n = self.dof;
         let rows = self.len();
         let max_error = self.error.iter().copied().fold(0.0, f64::max);

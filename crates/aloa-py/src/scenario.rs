@@ -1,16 +1,16 @@
 //! `aloa.Scenario`: wraps one of the core's eight paper scenarios (SPEC §7).
 
-use crate::controller::{settings_dict, settings_from};
 use crate::errors::{from_core, guard};
 use crate::path::{CorePath, PyPath};
 use crate::scene::PyScene;
+use crate::settings::{settings_dict, settings_from};
 use crate::sim::{options, PyTrajectory, Run};
 use aloa_core::{Robot, Scenario, SCENARIOS};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 /// One figure of the paper: what it simulates and what the paper reports.
-#[pyclass(name = "Scenario", module = "aloa._aloa", frozen)]
+#[pyclass(name = "Scenario", module = "aloa", frozen)]
 pub struct PyScenario {
     inner: Scenario,
 }

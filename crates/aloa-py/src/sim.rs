@@ -1,20 +1,21 @@
 //! `aloa.simulate` and `aloa.Trajectory`: wrap [`aloa_core::simulate`] (run with the GIL
 //! released) and the [`Trajectory`] it records, with its [`Summary`].
 
-use crate::controller::{settings_from, PyController};
+use crate::controller::PyController;
 use crate::convert::{array1, array2_row_major, array_points, matrix, scalar, vector, Finite};
 use crate::errors::{catch, from_core, guard, internal, value_error};
 use crate::path::{CorePath, PyPath};
 use crate::robot::PyRobot;
-use crate::scene::PyScene;
+use crate::scene::{PyObstacleTrajectory, PyScene};
+use crate::settings::settings_from;
 use aloa_core::sim::LimitViolations;
 use aloa_core::StepStatus;
 use aloa_core::{
     simulate as core_simulate, Controller, ControllerSettings, Robot, Scene, SimOptions, Summary,
     Trajectory,
 };
-use numpy::PyArray1;
 use numpy::PyArray2;
+use numpy::{PyArray1, PyArrayMethods};
 use std::ops::ControlFlow;
 
 use pyo3::prelude::*;
@@ -25,13 +26,12 @@ use pyo3::types::{PyDict, PyList};
 ///
 /// The record arrays are built on first access and then shared, read-only (a run is a
 /// record: `.copy()` one to change it).
-#[pyclass(name = "Trajectory", module = "aloa._aloa", frozen)]
+#[pyclass(name = "Trajectory", module = "aloa", frozen)]
 pub struct PyTrajectory {
     inner: Trajectory,
     robot: Robot,
     scene: Scene,
     path: CorePath,
-    settings: ControllerSettings,
     arrays: Arrays,
 }
 
@@ -101,6 +101,39 @@ fn opt_scalar(v: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Option<f64>>
     }
 }
 
+/// `{index: ObstacleTrajectory}` (or `None`) as the core's list, in index order.
+fn trajectories(
+    arg: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Vec<(usize, aloa_core::distance::ObstacleTrajectory)>> {
+    let Some(arg) = arg.filter(|a| !a.is_none()) else {
+        return Ok(Vec::new());
+    };
+    let dict = arg.cast::<PyDict>().map_err(|_| {
+        value_error(
+            "obstacle_trajectories",
+            "expected a dict {obstacle index: ObstacleTrajectory}",
+        )
+    })?;
+    let mut out = Vec::with_capacity(dict.len());
+    for (k, v) in dict.iter() {
+        let index: usize = k.extract().map_err(|_| {
+            value_error(
+                "obstacle_trajectories",
+                "keys must be obstacle indices (int >= 0)",
+            )
+        })?;
+        let traj = v.cast::<PyObstacleTrajectory>().map_err(|_| {
+            value_error(
+                "obstacle_trajectories",
+                "values must be aloa.ObstacleTrajectory",
+            )
+        })?;
+        out.push((index, traj.get().inner));
+    }
+    out.sort_by_key(|(i, _)| *i);
+    Ok(out)
+}
+
 /// Options from the Python arguments (sizes and finiteness checked here).
 #[allow(clippy::too_many_arguments)]
 pub fn options(
@@ -123,6 +156,7 @@ pub fn options(
         dt: opt_scalar(dt, "dt")?.unwrap_or(default_dt),
         q0: joint(q0, "q0")?,
         dq0: joint(dq0, "dq0")?,
+        obstacle_trajectories: Vec::new(),
     })
 }
 
@@ -175,7 +209,6 @@ impl Run {
             robot,
             scene,
             path,
-            settings,
             arrays: Arrays::default(),
         })
     }
@@ -184,7 +217,7 @@ impl Run {
 /// Runs the controller along a path and records every step (GIL released).
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
-#[pyo3(signature = (robot, scene, path=None, scheme=None, duration=None, dt=None, q0=None, dq0=None, solver=None, progress=None, **settings))]
+#[pyo3(signature = (robot, scene, path=None, scheme=None, duration=None, dt=None, q0=None, dq0=None, solver=None, progress=None, obstacle_trajectories=None, **settings))]
 pub fn simulate(
     py: Python<'_>,
     robot: &PyRobot,
@@ -197,6 +230,7 @@ pub fn simulate(
     dq0: Option<&Bound<'_, PyAny>>,
     solver: Option<&Bound<'_, PyAny>>,
     progress: Option<Py<PyAny>>,
+    obstacle_trajectories: Option<&Bound<'_, PyAny>>,
     settings: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyTrajectory> {
     let path = match path {
@@ -204,7 +238,8 @@ pub fn simulate(
         _ => PyPath::paper("circle")?.inner,
     };
     let settings = settings_from(ControllerSettings::default(), scheme, solver, settings)?;
-    let options = options(&robot.inner, duration, dt, q0, dq0, 1e-3)?;
+    let mut options = options(&robot.inner, duration, dt, q0, dq0, 1e-3)?;
+    options.obstacle_trajectories = trajectories(obstacle_trajectories)?;
     let progress = progress.filter(|p| !p.is_none(py));
     Run {
         robot: robot.inner.clone(),
@@ -353,6 +388,8 @@ impl PyTrajectory {
             ));
         }
         let inner = Trajectory {
+            settings: controller.inner.settings().clone(),
+            limits: controller.inner.robot().limits().clone(),
             dof,
             dt,
             q: records(q, "q", n, dof, Finite::Required)?,
@@ -372,6 +409,7 @@ impl PyTrajectory {
                 _ => vec![0.0; n],
             },
             active_pairs: counts(active_pairs, "active_pairs")?,
+            obstacle_poses: Vec::new(),
             t,
             wall_time,
             interrupted,
@@ -381,7 +419,6 @@ impl PyTrajectory {
             robot: controller.inner.robot().clone(),
             scene: controller.inner.scene().clone(),
             path,
-            settings: controller.inner.settings().clone(),
             arrays: Arrays::default(),
         })
     }
@@ -481,6 +518,33 @@ impl PyTrajectory {
             PyArray1::from_slice(py, &self.inner.active_pairs)
         })
     }
+    /// Every obstacle's pose at every step, `(N, obstacles, 4, 4)`, when some obstacle moved
+    /// (`simulate(..., obstacle_trajectories=...)`); else `None`. A copy.
+    #[getter]
+    fn obstacle_poses<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        let poses = &self.inner.obstacle_poses;
+        let steps = self.inner.len();
+        if poses.is_empty() || steps == 0 {
+            return Ok(None);
+        }
+        let n_obstacles = poses.len() / steps;
+        let mut flat = Vec::with_capacity(poses.len() * 16);
+        for p in poses {
+            let q = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+                p[6], p[3], p[4], p[5],
+            ));
+            let m =
+                nalgebra::Isometry3::from_parts(nalgebra::Translation3::new(p[0], p[1], p[2]), q)
+                    .to_homogeneous();
+            for i in 0..4 {
+                for j in 0..4 {
+                    flat.push(m[(i, j)]);
+                }
+            }
+        }
+        let arr = PyArray1::from_vec(py, flat);
+        Ok(Some(arr.reshape([steps, n_obstacles, 4, 4])?.into_any()))
+    }
     /// Step status names (`"solved"`, `"relaxed"`, ...), one per step.
     #[getter]
     fn status(&self) -> Vec<&'static str> {
@@ -510,7 +574,7 @@ impl PyTrajectory {
     /// The controller settings of the run, as keyword names.
     #[getter]
     fn settings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        crate::controller::settings_dict(py, &self.settings)
+        crate::settings::settings_dict(py, &self.inner.settings)
     }
 
     /// What the run did, in numbers: max_error, min_distance (+ _time), final_distance,
@@ -523,8 +587,10 @@ impl PyTrajectory {
         py: Python<'py>,
         d_inner: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let d_inner = opt_scalar(d_inner, "d_inner")?.unwrap_or(self.settings.coefficients.d_inner);
-        let s = guard(|| Ok(self.inner.summary(self.robot.limits(), d_inner)))?;
+        let s = match opt_scalar(d_inner, "d_inner")? {
+            Some(d) => guard(|| Ok(self.inner.summary_with(d)))?,
+            None => guard(|| Ok(self.inner.summary()))?,
+        };
         summary_dict(py, &s)
     }
 
@@ -533,7 +599,7 @@ impl PyTrajectory {
             "Trajectory(steps={}, dt={}, scheme={:?}, wall_time={:.3}s)",
             self.inner.len(),
             self.inner.dt,
-            self.settings.scheme.as_str(),
+            self.inner.settings.scheme.as_str(),
             self.inner.wall_time
         )
     }

@@ -8,13 +8,16 @@ pub enum StepStatus {
     /// The QP (or MAN's pseudo-inverse) was solved; `ddq` is its solution.
     Solved,
     /// The solver's work cap (`max_iter`) was reached. `ddq` is the best candidate the
-    /// solves found that keeps every bound and obstacle row (from the relaxed QP when it
-    /// ran; tracking as close as it got), or the braking command if none did (and always
-    /// with [`Fallback::Brake`](super::Fallback::Brake)).
+    /// solves found that keeps every bound and obstacle row (`aloa`: from the relaxed QP
+    /// when it ran; tracking as close as it got), or else the braking command (and always
+    /// with [`Fallback::Brake`](super::Fallback::Brake)); `cbf`: else the corner of the
+    /// bounds that pushes hardest out of the violated barrier rows.
     MaxIterations,
-    /// The step's time budget (`deadline_us`) ran out first; `ddq` as for
-    /// `MaxIterations`.
-    Deadline,
+    /// The time budget ran out first: the step's
+    /// ([`ControllerSettings::deadline_us`](super::ControllerSettings::deadline_us)) or a
+    /// solve's ([`PcSettings::deadline_us`](crate::qp::PcSettings::deadline_us)); `ddq` as
+    /// for [`StepStatus::MaxIterations`].
+    MaxTime,
     /// The QP was not solved; `ddq` solves the relaxed QP of
     /// [`Fallback::RelaxTracking`](super::Fallback::RelaxTracking) (bounds and obstacle rows
     /// kept, tracking as close as they allow).
@@ -25,6 +28,18 @@ pub enum StepStatus {
     NumericalError,
     /// The state or reference holds NaN or infinity; braking.
     InvalidInput,
+    /// `cbf`: the barrier rows and bounds leave no way to track exactly; `ddq` tracks as
+    /// closely as they allow (every barrier row and bound kept).
+    TrackingRelaxed,
+    /// `cbf`: the barrier rows and bounds together have no solution (e.g. a link squeezed
+    /// between obstacles, or a pair that can no longer stop in time); `ddq` violates the
+    /// worst row least within the bounds ([`StepOutput::barrier_violation`]), tracking as
+    /// closely as that allows.
+    BarrierRelaxed,
+    /// `cbf`: a joint was outside its viable set (past a limit, or too fast to stop before
+    /// one) and is brought back at up to the strongest deceleration allowed; the rest was
+    /// solved as far as that allows.
+    LimitRecovery,
 }
 
 impl StepStatus {
@@ -33,11 +48,14 @@ impl StepStatus {
         match self {
             StepStatus::Solved => "solved",
             StepStatus::MaxIterations => "max_iterations",
-            StepStatus::Deadline => "deadline",
+            StepStatus::MaxTime => "max_time",
             StepStatus::Relaxed => "relaxed",
             StepStatus::Infeasible => "infeasible",
             StepStatus::NumericalError => "numerical_error",
             StepStatus::InvalidInput => "invalid_input",
+            StepStatus::TrackingRelaxed => "tracking_relaxed",
+            StepStatus::BarrierRelaxed => "barrier_relaxed",
+            StepStatus::LimitRecovery => "limit_recovery",
         }
     }
     /// `true` only for [`StepStatus::Solved`].
@@ -45,19 +63,22 @@ impl StepStatus {
         matches!(self, StepStatus::Solved)
     }
     /// `true` when a solve ran out of its budget: [`StepStatus::MaxIterations`] or
-    /// [`StepStatus::Deadline`].
+    /// [`StepStatus::MaxTime`].
     pub const fn is_out_of_budget(self) -> bool {
-        matches!(self, StepStatus::MaxIterations | StepStatus::Deadline)
+        matches!(self, StepStatus::MaxIterations | StepStatus::MaxTime)
     }
     /// All statuses, in a fixed order (for counting).
-    pub const ALL: [StepStatus; 7] = [
+    pub const ALL: [StepStatus; 10] = [
         StepStatus::Solved,
         StepStatus::Relaxed,
         StepStatus::MaxIterations,
-        StepStatus::Deadline,
+        StepStatus::MaxTime,
         StepStatus::Infeasible,
         StepStatus::NumericalError,
         StepStatus::InvalidInput,
+        StepStatus::TrackingRelaxed,
+        StepStatus::BarrierRelaxed,
+        StepStatus::LimitRecovery,
     ];
 }
 
@@ -66,7 +87,7 @@ impl From<QpStatus> for StepStatus {
         match s {
             QpStatus::Solved => StepStatus::Solved,
             QpStatus::MaxIterations => StepStatus::MaxIterations,
-            QpStatus::MaxTime => StepStatus::Deadline,
+            QpStatus::MaxTime => StepStatus::MaxTime,
             QpStatus::Infeasible => StepStatus::Infeasible,
             QpStatus::NumericalError => StepStatus::NumericalError,
         }
@@ -82,10 +103,18 @@ pub struct StepOutput {
     pub iterations: u32,
     /// The solver's final KKT residual `|e(y)|` (0 for MAN).
     pub residual: f64,
-    /// Number of obstacle rows in the QP (pairs closer than `d_outer`).
+    /// Number of obstacle rows in the QP (ALOA: pairs closer than `d_outer`; `cbf`: barrier
+    /// rows that can bind).
     pub active_pairs: usize,
     /// Minimum link–obstacle distance over all pairs (∞ without obstacles).
     pub min_distance: f64,
     /// Tip position error `|fk(q) − r_d|`.
     pub tracking_error: f64,
+    /// `cbf`: joints outside their viable set, being brought back (0 otherwise).
+    pub recovering_joints: u32,
+    /// `cbf`: the smallest braking-aware margin `h` over all pairs (m; ∞ otherwise).
+    pub barrier_margin: f64,
+    /// `cbf`, `barrier_relaxed` steps: by how much (m/s² of `d̈`) the worst barrier row is
+    /// violated; 0 otherwise.
+    pub barrier_violation: f64,
 }

@@ -1,5 +1,7 @@
 //! The shape of a link, as the distance queries see it: [`LinkShape`], one kind per
-//! geometry the link queries support (today the capsule, [`Capsule`]).
+//! geometry the link queries support: the capsule ([`Capsule`]: the paper's segment, a
+//! URDF sphere, capsule or cylinder, a fitted mesh) and the convex polytope
+//! ([`LinkPolytope`]: a URDF box, a mesh's convex hull).
 //!
 //! A `LinkShape` is a plain description in some frame. The robot's model keeps each one in
 //! the frame of the body it moves with ([`LinkGeometry`](crate::robot::LinkGeometry)); the
@@ -14,6 +16,7 @@
 
 use nalgebra::{Isometry3, Point3};
 
+use super::link_polytope::LinkPolytope;
 use super::segment_point::distance_segment_point;
 
 /// All points within `radius` of the segment `a`–`b`.
@@ -67,6 +70,8 @@ pub enum LinkShape {
     /// A capsule: the paper's segment (radius 0), a link with thickness, or a URDF
     /// cylinder, capsule or sphere.
     Capsule(Capsule),
+    /// A convex polytope: a URDF box, or the convex hull of a collision mesh.
+    Polytope(LinkPolytope),
 }
 
 impl LinkShape {
@@ -84,6 +89,15 @@ impl LinkShape {
     pub fn as_capsule(&self) -> Option<&Capsule> {
         match self {
             Self::Capsule(c) => Some(c),
+            Self::Polytope(_) => None,
+        }
+    }
+
+    /// The polytope, if the shape is one.
+    pub fn as_polytope(&self) -> Option<&LinkPolytope> {
+        match self {
+            Self::Polytope(p) => Some(p),
+            Self::Capsule(_) => None,
         }
     }
 
@@ -92,10 +106,12 @@ impl LinkShape {
     /// earlier placement never allocates.
     #[inline]
     pub fn transform_into(&self, pose: &Isometry3<f64>, out: &mut LinkShape) {
-        match self {
-            Self::Capsule(c) => {
+        match (self, out) {
+            (Self::Capsule(c), out) => {
                 *out = Self::Capsule(Capsule::new(pose * c.a, pose * c.b, c.radius));
             }
+            (Self::Polytope(p), Self::Polytope(o)) => p.transform_into(pose, o),
+            (Self::Polytope(p), out) => *out = Self::Polytope(p.transformed(pose)),
         }
     }
 
@@ -111,6 +127,7 @@ impl LinkShape {
     pub fn is_valid(&self) -> bool {
         match self {
             Self::Capsule(c) => c.is_valid(),
+            Self::Polytope(p) => p.is_valid(),
         }
     }
 
@@ -120,6 +137,10 @@ impl LinkShape {
     pub fn distance_lower_bound(&self, center: &Point3<f64>, radius: f64) -> f64 {
         match self {
             Self::Capsule(c) => distance_segment_point(&c.a, &c.b, center) - radius - c.radius,
+            Self::Polytope(p) => {
+                let (c, r) = p.bounding_sphere();
+                (c - center).norm() - r - radius
+            }
         }
     }
 }
@@ -135,5 +156,11 @@ impl Default for LinkShape {
 impl From<Capsule> for LinkShape {
     fn from(c: Capsule) -> Self {
         Self::Capsule(c)
+    }
+}
+
+impl From<LinkPolytope> for LinkShape {
+    fn from(p: LinkPolytope) -> Self {
+        Self::Polytope(p)
     }
 }

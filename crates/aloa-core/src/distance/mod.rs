@@ -14,11 +14,15 @@
 //! | item | what it does |
 //! |---|---|
 //! | [`Scene`], [`Obstacle`], [`ObstacleShape`] | the obstacles; [`Scene::paper_window`], [`Scene::paper_point`]; [`Scene::set_pose`] moves one without allocating |
+//! | [`ObstacleMotion`], [`Scene::set_velocity`], [`Scene::set_acceleration`] | how an obstacle moves now (for barriers that anticipate it) |
+//! | [`ObstacleTrajectory`] | an obstacle moving along a line or a circle over a simulation |
 //! | [`DistanceData::compute`] | all pairs of a control step; [`DistanceData::pairs`], [`DistanceData::min_distance`], [`DistanceData::min_pair`] |
-//! | [`LinkShape`], [`Capsule`] | the shape of a link (world coordinates once placed) |
+//! | [`LinkShape`], [`Capsule`], [`LinkPolytope`] | the shape of a link (world coordinates once placed): a capsule, or a box / convex hull |
 //! | [`Obstacle::contact`], [`Obstacle::distance`] | one link against one obstacle: the [`Proximity`], or its distance alone |
+//! | [`contact_features`] | the features (vertex, edge, face) carrying a pair's closest points, and how they slide |
 //! | [`contact_capsule_point`], [`contact_capsule_ball`], [`contact_capsule_segment`], [`contact_capsule_capsule`], [`contact_capsule_polyline`] | closed-form capsule queries |
 //! | [`contact_capsule_cuboid`] | capsule against a box (GJK; separating axes when penetrating) |
+//! | [`Obstacle::contact`] on a [`LinkPolytope`] | box / hull link against any obstacle (GJK; separating axes when penetrating) |
 //! | [`closest_points_segment_point`], [`closest_points_segment_segment`], [`distance_segment_point`], [`distance_segment_segment`] | the underlying closed forms |
 //!
 //! Names follow parry: `distance_*` returns the distance alone, `contact_*` the signed
@@ -49,12 +53,17 @@ mod capsule_primitive;
 mod convert;
 mod data;
 mod error;
+mod feature;
 mod link;
+mod link_polytope;
+mod motion;
 mod obstacle;
+mod polytope_polytope;
 mod proximity;
 mod scene;
 mod segment_point;
 mod segment_segment;
+mod trajectory;
 
 pub use capsule_convex::contact_capsule_cuboid;
 pub use capsule_primitive::{
@@ -63,7 +72,10 @@ pub use capsule_primitive::{
 };
 pub use data::{DistanceData, Pair};
 pub use error::SceneError;
+pub use feature::{contact_features, ContactFeatures};
 pub use link::{Capsule, LinkShape};
+pub use link_polytope::{ConvexModel, LinkPolytope, MAX_HULL_VERTICES};
+pub use motion::ObstacleMotion;
 pub use obstacle::{Obstacle, ObstacleShape};
 pub use proximity::Proximity;
 pub use scene::{Scene, PAPER_POINT, PAPER_WINDOW_VERTICES};
@@ -71,3 +83,4 @@ pub use segment_point::{closest_points_segment_point, distance_segment_point};
 pub use segment_segment::{
     closest_points_segment_segment, distance_segment_segment, SegmentSegmentClosest,
 };
+pub use trajectory::ObstacleTrajectory;

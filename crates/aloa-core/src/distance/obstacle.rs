@@ -3,9 +3,7 @@
 
 use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
 use parry3d_f64::math::{Pose, Vector};
-use parry3d_f64::shape::{
-    Ball, Capsule as ParryCapsule, ConvexPolyhedron, Cuboid, Segment, SupportMap,
-};
+use parry3d_f64::shape::{Ball, Capsule as ParryCapsule, ConvexPolyhedron, Cuboid, Segment};
 
 use super::capsule_convex::{box_axes, contact_capsule_polytope, SatAxes};
 use super::capsule_primitive::{
@@ -17,6 +15,9 @@ use super::convert::{
 };
 use super::error::SceneError;
 use super::link::{Capsule, LinkShape};
+use super::link_polytope::{LinkPolytope, PointCloud, PolytopeKind};
+use super::motion::ObstacleMotion;
+use super::polytope_polytope::{contact_polytope_polytope, swapped, PlacedPolytope};
 use super::proximity::Proximity;
 
 /// The shape of an obstacle, in the obstacle's own frame (its [`Obstacle::pose`] places it in
@@ -142,16 +143,6 @@ impl Polytope {
     }
 }
 
-#[derive(Debug, Clone)]
-struct PointCloud(Vec<Vector>);
-
-impl SupportMap for PointCloud {
-    #[inline]
-    fn local_support_point(&self, dir: Vector) -> Vector {
-        parry3d_f64::utils::point_cloud_support_point(dir, &self.0)
-    }
-}
-
 /// The geometry of the hull of `points` (non-empty, finite), by the dimension they span:
 /// a point, a segment between the extreme points, a flat polygon, or a polyhedron.
 fn hull_geometry(points: &[Point3<f64>]) -> Geometry {
@@ -243,6 +234,7 @@ pub struct Obstacle {
     bound_local: Point3<f64>,
     bound_radius: f64,
     bound_world: Point3<f64>,
+    motion: ObstacleMotion,
 }
 
 fn finite_point(p: &Point3<f64>, what: &'static str) -> Result<(), SceneError> {
@@ -386,6 +378,7 @@ impl Obstacle {
             bound_local,
             bound_radius,
             bound_world: bound_local,
+            motion: ObstacleMotion::default(),
         };
         obstacle.update_world();
         Ok(obstacle)
@@ -440,6 +433,30 @@ impl Obstacle {
     /// The pose of the obstacle's frame in the world.
     pub fn pose(&self) -> &Isometry3<f64> {
         &self.pose
+    }
+
+    /// How the obstacle moves now (at rest unless set by
+    /// [`Scene::set_velocity`](super::Scene::set_velocity) /
+    /// [`Scene::set_acceleration`](super::Scene::set_acceleration)).
+    pub fn motion(&self) -> &ObstacleMotion {
+        &self.motion
+    }
+
+    /// Velocity of the world point `p` moving with the obstacle.
+    pub fn point_velocity(&self, p: &Point3<f64>) -> Vector3<f64> {
+        self.motion
+            .point_velocity(&Point3::from(self.pose.translation.vector), p)
+    }
+
+    /// Acceleration of the world point `p` moving with the obstacle.
+    pub fn point_acceleration(&self, p: &Point3<f64>) -> Vector3<f64> {
+        self.motion
+            .point_acceleration(&Point3::from(self.pose.translation.vector), p)
+    }
+
+    /// Sets the motion; the caller has checked that it is finite.
+    pub(crate) fn set_motion_unchecked(&mut self, motion: ObstacleMotion) {
+        self.motion = motion;
     }
 
     /// A sphere containing the obstacle, world coordinates: `(centre, radius)`.
@@ -513,6 +530,86 @@ impl Obstacle {
     pub fn contact(&self, link: &LinkShape) -> Proximity {
         match link {
             LinkShape::Capsule(c) => self.contact_capsule(c),
+            LinkShape::Polytope(p) => self.contact_polytope(p),
+        }
+    }
+
+    /// A polytope link: capsule–polytope queries with the roles swapped for the obstacles
+    /// with a point or segment core, polytope–polytope ones for boxes and hulls.
+    fn contact_polytope(&self, link: &LinkPolytope) -> Proximity {
+        let p = self.contact_bare_polytope(link);
+        // A grown polytope: the same witnesses, the link's surface `radius` nearer.
+        let r = link.total_radius();
+        Proximity {
+            distance: p.distance - r,
+            link_point: p.link_point - p.normal * r,
+            ..p
+        }
+    }
+
+    fn contact_bare_polytope(&self, link: &LinkPolytope) -> Proximity {
+        let center = link.pose() * link.model_center();
+        let (pose, axes) = (link.parry_pose(), link.axes());
+        let around = |core: &Capsule| -> Proximity {
+            let p = match link.kind() {
+                PolytopeKind::Cuboid(s) => contact_capsule_polytope(core, s, pose, &center, axes),
+                PolytopeKind::Polyhedron(s) => {
+                    contact_capsule_polytope(core, s, pose, &center, axes)
+                }
+                PolytopeKind::Flat(s) => contact_capsule_polytope(core, s, pose, &center, axes),
+            };
+            swapped(p)
+        };
+        match &self.geometry {
+            Geometry::Point { world, .. } => around(&Capsule::segment(*world, *world)),
+            Geometry::Segment { world, .. } => around(&Capsule::segment(world[0], world[1])),
+            Geometry::Window { world } => {
+                let n = world.len();
+                let edges = if n == 2 { 1 } else { n };
+                (0..edges)
+                    .map(|i| around(&Capsule::segment(world[i], world[(i + 1) % n])))
+                    .min_by(|a, b| a.distance.total_cmp(&b.distance))
+                    .expect("a window has at least one edge")
+            }
+            Geometry::Sphere { ball, center } => {
+                around(&Capsule::new(*center, *center, ball.radius))
+            }
+            Geometry::Capsule { local, world } => {
+                around(&Capsule::new(world[0], world[1], local.radius))
+            }
+            Geometry::Polytope(poly) => {
+                let obstacle_center = self.bound_world;
+                let link_center = center;
+                macro_rules! pair {
+                    ($l:expr, $o:expr) => {
+                        contact_polytope_polytope(
+                            &PlacedPolytope {
+                                shape: $l,
+                                pose,
+                                center: link_center,
+                                axes,
+                            },
+                            &PlacedPolytope {
+                                shape: $o,
+                                pose: &self.parry_pose,
+                                center: obstacle_center,
+                                axes: poly.axes(),
+                            },
+                        )
+                    };
+                }
+                match (link.kind(), &poly.shape) {
+                    (PolytopeKind::Cuboid(l), PolytopeShape::Cuboid(o)) => pair!(l, o),
+                    (PolytopeKind::Cuboid(l), PolytopeShape::Polyhedron(o)) => pair!(l, o),
+                    (PolytopeKind::Cuboid(l), PolytopeShape::Flat(o)) => pair!(l, o),
+                    (PolytopeKind::Polyhedron(l), PolytopeShape::Cuboid(o)) => pair!(l, o),
+                    (PolytopeKind::Polyhedron(l), PolytopeShape::Polyhedron(o)) => pair!(l, o),
+                    (PolytopeKind::Polyhedron(l), PolytopeShape::Flat(o)) => pair!(l, o),
+                    (PolytopeKind::Flat(l), PolytopeShape::Cuboid(o)) => pair!(l, o),
+                    (PolytopeKind::Flat(l), PolytopeShape::Polyhedron(o)) => pair!(l, o),
+                    (PolytopeKind::Flat(l), PolytopeShape::Flat(o)) => pair!(l, o),
+                }
+            }
         }
     }
 

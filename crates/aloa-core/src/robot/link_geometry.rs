@@ -42,21 +42,35 @@ impl LinkGeometry {
         robot.link_segments().clone()
     }
 
-    /// The URDF's cylinder, capsule and sphere collision elements of the chain links.
+    /// The URDF's collision elements of the chain links (see
+    /// [`Robot::collision_geometry`]).
     ///
     /// # Errors
-    /// [`AloaError::InvalidSetting`] if the URDF declares none.
+    /// [`AloaError::InvalidSetting`] if the URDF declares none on the chain, or if some are
+    /// meshes that were not read (the robot was loaded with
+    /// [`MeshShape::Skip`](super::MeshShape::Skip)): a partial model would be silently wrong.
     pub fn from_collision(robot: &Robot) -> Result<Self, AloaError> {
+        if !robot.skipped_mesh_links().is_empty() {
+            return Err(AloaError::InvalidSetting {
+                name: "link_geometry",
+                reason: format!(
+                    "links {} have mesh collision geometry that was not read: load the URDF \
+                     with meshes (Python: collision=\"urdf\"; Rust: UrdfOptions::meshes = \
+                     MeshShape::Hull or MeshShape::Capsule)",
+                    robot.skipped_mesh_links().join(", ")
+                ),
+            });
+        }
         if robot.collision_geometry().is_empty() {
             return Err(AloaError::InvalidSetting {
                 name: "link_geometry",
-                reason: "the URDF declares no cylinder, capsule or sphere collision element on the chain".into(),
+                reason: "the URDF declares no collision element on the chain's links".into(),
             });
         }
         Ok(robot.collision_geometry().clone())
     }
 
-    /// The same shapes with one radius each.
+    /// The same shapes with one radius each (a capsule's radius; a box or hull grows by it).
     ///
     /// # Errors
     /// A size mismatch, or a negative / non-finite radius.
@@ -77,6 +91,7 @@ impl LinkGeometry {
         for (s, &r) in self.shapes.iter_mut().zip(radii) {
             match s {
                 LinkShape::Capsule(c) => c.radius = r,
+                LinkShape::Polytope(p) => *p = p.clone().with_radius(r),
             }
         }
         Ok(self)

@@ -6,22 +6,25 @@ from typing import Any, Literal, TypedDict, final
 
 import numpy as np
 import numpy.typing as npt
+from typing_extensions import Self, Unpack, disjoint_base
 
 __version__: str
 SETTING_NAMES: list[str]
+SETTINGS: list[SettingInfo]
 
 _F = npt.NDArray[np.float64]
 _U = npt.NDArray[np.uint32]
-SchemeName = Literal["aloa", "man"]
-SolverName = Literal["pc", "clarabel"]
 StatusName = Literal[
     "solved",
     "relaxed",
     "max_iterations",
-    "deadline",
+    "max_time",
     "infeasible",
     "numerical_error",
     "invalid_input",
+    "tracking_relaxed",
+    "barrier_relaxed",
+    "limit_recovery",
 ]
 QpStatusName = Literal["solved", "max_iterations", "max_time", "infeasible", "numerical_error"]
 
@@ -44,22 +47,43 @@ class ChainJoint(TypedDict):
     multiplier: float
     offset: float
 
+# --- generated from aloa.SETTINGS (python tests/python/test_stub.py --write) ---
+SchemeName = Literal["cbf", "aloa", "man"]
+SolverName = Literal["pc", "clarabel"]
+
 class Settings(TypedDict, total=False):
     """Keyword settings of ``Controller``, ``simulate`` and ``Scenario.simulate``."""
 
     alpha: float  # eq. 6 velocity gain (1.75)
     beta: float  # eq. 6 position gain (1.75)
-    kp: float  # eq. 13 position-limit gain (25)
-    kv: float  # eq. 13 velocity-limit gain (25)
+    kp: float  # eq. 13 position-limit gain, 1/s^2 (25)
+    kv: float  # eq. 13 velocity-limit gain, 1/s (25)
     margin: float  # eq. 13 margin from the position limits, rad (0.1)
     d_inner: float  # closer counts as a collision, m (0.05)
-    d_outer: float  # a pair's row is active below it, m (0.12)
-    tol: float  # eq.-19 solver tolerance on |e(y)| (1e-9)
-    max_iter: int  # eq.-19 iteration cap per step (20000 in a controller)
+    d_outer: float  # a pair's eq. 4/5 row is active below it, m (0.12)
+    tol: float  # solver stopping tolerance, on eq. 19's |e(y)| (1e-9)
+    max_iter: int  # iteration cap of the solver, per QP (20000)
     polish: bool  # verified active-set acceleration of eq. 19 (True)
-    on_failure: Literal["relax", "brake"]  # when a step's QP is not solved ("relax")
+    on_failure: Literal["relax", "brake"]  # on an unsolved QP: relax tracking, or brake ("relax")
     relax_weight: float  # weight of the tracking residual in the relaxed QP (1e6)
-    deadline_us: float | None  # time budget of one step, µs (None: none)
+    deadline_us: float  # time budget of one step, us (inf: none) (inf)
+    dt: float  # cbf: the control period it plans over, s (simulate sets it) (0.001)
+    barrier_rate: float  # cbf: how fast a pair's braking margin may shrink, 1/s (10)
+    brake_fraction: float  # cbf: share of the acceleration limits braking plans with (0.5)
+    barrier_margin: float  # cbf: distance kept above d_inner, m (0.001)
+    damping: float  # cbf: null-space damping of joint velocities, 1/s (4)
+    posture: float  # cbf: null-space pull towards the home posture, 1/s^2 (4)
+# --- end of the generated block ---
+
+class SettingInfo(TypedDict):
+    """One entry of ``SETTINGS``, the core's settings table."""
+
+    name: str
+    type: Literal["float", "int", "bool", "choice"]
+    choices: list[str]
+    default: float | int | bool | str
+    doc: str
+    keyword: bool
 
 @final
 class Robot:
@@ -77,13 +101,19 @@ class Robot:
         *,
         tip_offset: npt.ArrayLike | None = None,
         base_pose: npt.ArrayLike | None = None,
+        collision: Literal["segments", "urdf"] = "segments",
+        mesh: Literal["hull", "capsule"] = "hull",
+        package_dirs: Sequence[str | PathLike[str]] | None = None,
     ) -> Robot:
         """The chain from base_link (default: the root; its frame is the world frame unless
         base_pose places it) to tip_link (default: the arm's flange: the end of the longest
         chain of arm joints -- mimic and gripper/hand joints excluded -- then the frame fixed
         to it named *flange, *tool0, *ee_link, *end_effector or *eef, else the one leaf of
         its fixed frames; two arms or several candidates raise UrdfError listing them).
-        tip_offset: a point (3,) or a 4x4 frame in the tip link. The file is read without
+        tip_offset: a point (3,) or a 4x4 frame in the tip link. collision="urdf": the
+        URDF's collision elements are the link shapes (spheres, capsules, cylinders as
+        capsules, boxes, meshes as convex hulls or, mesh="capsule", fitted capsules; package://
+        resolved in package_dirs, then the file's own folders). The file is read without
         the GIL; FIFOs, devices and files over 32 MiB are refused."""
     @staticmethod
     def from_urdf_string(
@@ -93,7 +123,21 @@ class Robot:
         *,
         tip_offset: npt.ArrayLike | None = None,
         base_pose: npt.ArrayLike | None = None,
+        collision: Literal["segments", "urdf"] = "segments",
+        mesh: Literal["hull", "capsule"] = "hull",
+        package_dirs: Sequence[str | PathLike[str]] | None = None,
     ) -> Robot: ...
+    @property
+    def link_shapes(self) -> list[dict[str, Any]]:
+        """The link shapes in their bodies' frames: name (URDF link, or "link k"), body,
+        kind ("capsule": a, b, radius; "box": pose, half_extents, vertices, radius; "hull":
+        pose, vertices, radius)."""
+    def link_shapes_at(self, q: npt.ArrayLike) -> list[dict[str, Any]]:
+        """The link shapes at q, world frame."""
+    @property
+    def link_model(self) -> Literal["segments", "urdf", "custom"]: ...
+    def with_link_radii(self, radii: npt.ArrayLike) -> Robot:
+        """A copy with one radius per link shape (a capsule's radius; a box or hull grows)."""
     def with_limits(
         self,
         *,
@@ -169,30 +213,38 @@ class Robot:
     def angular_bias_acceleration(self, q: npt.ArrayLike, dq: npt.ArrayLike) -> _F:
         """Jw_dot dq: the tip's angular acceleration at ddq = 0, (3,)."""
 
-@final
+@disjoint_base
 class Obstacle:
-    """One obstacle: a shape in its own frame and the frame's pose in the world."""
+    """One obstacle: a shape in its own frame and the frame's pose in the world.
+
+    Every obstacle is an instance of its kind's subclass (``Sphere``, ``Box``, ...),
+    however it was made.
+    """
 
     @staticmethod
-    def point(p: npt.ArrayLike) -> Obstacle: ...
+    def point(p: npt.ArrayLike) -> Point: ...
     @staticmethod
-    def segment(a: npt.ArrayLike, b: npt.ArrayLike) -> Obstacle: ...
+    def segment(a: npt.ArrayLike, b: npt.ArrayLike) -> Segment: ...
     @staticmethod
-    def window(vertices: npt.ArrayLike) -> Obstacle: ...
+    def window(vertices: npt.ArrayLike) -> Window: ...
     @staticmethod
-    def sphere(center: npt.ArrayLike, radius: float) -> Obstacle: ...
+    def sphere(center: npt.ArrayLike, radius: float) -> Sphere: ...
     @staticmethod
     def box(
         center: npt.ArrayLike, half_extents: npt.ArrayLike, rotation: npt.ArrayLike | None = None
-    ) -> Obstacle: ...
+    ) -> Box: ...
     @staticmethod
-    def capsule(a: npt.ArrayLike, b: npt.ArrayLike, radius: float) -> Obstacle: ...
+    def capsule(a: npt.ArrayLike, b: npt.ArrayLike, radius: float) -> Capsule: ...
     @staticmethod
-    def convex_hull(points: npt.ArrayLike) -> Obstacle: ...
+    def convex_hull(points: npt.ArrayLike) -> ConvexHull: ...
     @property
     def kind(
         self,
     ) -> Literal["point", "segment", "window", "sphere", "box", "capsule", "convex_hull"]: ...
+    @property
+    def velocity(self) -> tuple[_F, _F]: ...
+    @property
+    def acceleration(self) -> tuple[_F, _F]: ...
     @property
     def pose(self) -> _F:
         """4x4 homogeneous transform of the obstacle's frame."""
@@ -200,11 +252,60 @@ class Obstacle:
         """The shape's parameters in the obstacle's frame, with "kind"."""
 
 @final
+class Point(Obstacle):
+    """A point obstacle at ``p`` (3,)."""
+
+    def __new__(cls, p: npt.ArrayLike) -> Self: ...
+
+@final
+class Segment(Obstacle):
+    """A segment obstacle ``a``-``b`` of zero thickness."""
+
+    def __new__(cls, a: npt.ArrayLike, b: npt.ArrayLike) -> Self: ...
+
+@final
+class Window(Obstacle):
+    """A closed frame through ``vertices`` (k, 3), in order; its edges are the obstacle."""
+
+    def __new__(cls, vertices: npt.ArrayLike) -> Self: ...
+
+@final
+class Sphere(Obstacle):
+    """A ball of ``radius`` around ``center``."""
+
+    def __new__(cls, center: npt.ArrayLike, radius: float) -> Self: ...
+
+@final
+class Box(Obstacle):
+    """A box of ``half_extents`` (3,) centred at ``center``, turned by a 3x3 ``rotation``."""
+
+    def __new__(
+        cls,
+        center: npt.ArrayLike,
+        half_extents: npt.ArrayLike,
+        rotation: npt.ArrayLike | None = None,
+    ) -> Self: ...
+
+@final
+class Capsule(Obstacle):
+    """All points within ``radius`` of the segment ``a``-``b``."""
+
+    def __new__(cls, a: npt.ArrayLike, b: npt.ArrayLike, radius: float) -> Self: ...
+
+@final
+class ConvexHull(Obstacle):
+    """The convex hull of ``points`` (k, 3)."""
+
+    def __new__(cls, points: npt.ArrayLike) -> Self: ...
+
+@final
 class Pair:
     """One link-obstacle pair; link_point - obstacle_point = distance * normal."""
 
     @property
     def link(self) -> int: ...
+    @property
+    def link_name(self) -> str: ...
     @property
     def obstacle(self) -> int: ...
     @property
@@ -220,13 +321,19 @@ class Pair:
 class Scene:
     """The obstacles around the robot."""
 
-    def __init__(self, obstacles: Sequence[Obstacle] = ...) -> None: ...
+    def __new__(cls, obstacles: Sequence[Obstacle] = ...) -> Self: ...
     @staticmethod
     def paper(name: Literal["window", "point"]) -> Scene: ...
     def __len__(self) -> int: ...
     @property
     def obstacles(self) -> list[Obstacle]: ...
     def set_pose(self, index: int, pose: npt.ArrayLike) -> None: ...
+    def set_velocity(
+        self, index: int, linear: npt.ArrayLike, angular: npt.ArrayLike | None = None
+    ) -> None: ...
+    def set_acceleration(
+        self, index: int, linear: npt.ArrayLike, angular: npt.ArrayLike | None = None
+    ) -> None: ...
     def distances(self, robot: Robot, q: npt.ArrayLike, cutoff: float = ...) -> list[Pair]: ...
     def min_distance(self, robot: Robot, q: npt.ArrayLike) -> float: ...
 
@@ -246,19 +353,25 @@ class StepOutput:
     def min_distance(self) -> float: ...
     @property
     def tracking_error(self) -> float: ...
+    @property
+    def recovering_joints(self) -> int: ...
+    @property
+    def barrier_margin(self) -> float: ...
+    @property
+    def barrier_violation(self) -> float: ...
 
 @final
 class Controller:
     """The ALOA (or MAN) controller: one QP per control tick."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         robot: Robot,
         scene: Scene,
-        scheme: SchemeName = "aloa",
-        solver: SolverName = "pc",
-        **settings: Any,
-    ) -> None: ...
+        scheme: SchemeName | None = None,
+        solver: SolverName | None = None,
+        **settings: Unpack[Settings],
+    ) -> Self: ...
     def step(
         self,
         q: npt.ArrayLike,
@@ -304,10 +417,10 @@ def solve_qp(
     b: npt.ArrayLike | None = None,
     lower: npt.ArrayLike | None = None,
     upper: npt.ArrayLike | None = None,
-    solver: SolverName = "pc",
-    tol: float = 1e-9,
-    max_iter: int = 100000,
-    polish: bool = True,
+    solver: SolverName | None = None,
+    tol: float | None = None,
+    max_iter: int | None = None,
+    polish: bool | None = None,
     deadline_us: float | None = None,
 ) -> QpResult:
     """min 1/2 x'Qx + p'x  s.t.  J x = d,  A x <= b,  lower <= x <= upper."""
@@ -316,17 +429,17 @@ def solve_qp(
 class QpSolver:
     """A solver kept between solves: the eq.-19 solver warm-starts from the last solve."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         n: int,
         m_eq: int,
         max_ineq: int,
-        solver: SolverName = "pc",
-        tol: float = 1e-9,
-        max_iter: int = 100000,
-        polish: bool = True,
+        solver: SolverName | None = None,
+        tol: float | None = None,
+        max_iter: int | None = None,
+        polish: bool | None = None,
         deadline_us: float | None = None,
-    ) -> None: ...
+    ) -> Self: ...
     def solve(
         self,
         Q: npt.ArrayLike,
@@ -355,13 +468,23 @@ class Path:
     """A desired tip path relative to a start point; exact derivatives."""
 
     @staticmethod
-    def circle(radius: float = 0.2, tilt: float = ..., duration: float = 10.0) -> Path: ...
+    def circle(
+        radius: float | None = None, tilt: float | None = None, duration: float | None = None
+    ) -> Path:
+        """Radius 0.2 m, tilt pi/6, duration 10 s unless given (SPEC §5)."""
     @staticmethod
-    def tricuspid(a: float = 0.05, tilt: float = ..., duration: float = 10.0) -> Path: ...
+    def tricuspid(
+        a: float | None = None, tilt: float | None = None, duration: float | None = None
+    ) -> Path:
+        """Size a = 0.05 m, tilt pi/6, duration 10 s unless given (SPEC §5)."""
     @staticmethod
     def rhodonea(
-        a: float = 0.06, k: float = 2.0, tilt: float = ..., duration: float = 10.0
-    ) -> Path: ...
+        a: float | None = None,
+        k: float | None = None,
+        tilt: float | None = None,
+        duration: float | None = None,
+    ) -> Path:
+        """Size a = 0.06 m, k = 2, tilt pi/6, duration 10 s unless given (SPEC §5)."""
     @staticmethod
     def waypoints(points: npt.ArrayLike, duration: float) -> Path: ...
     @staticmethod
@@ -438,6 +561,8 @@ class Trajectory:
     @property
     def active_pairs(self) -> _U: ...
     @property
+    def obstacle_poses(self) -> _F | None: ...
+    @property
     def status(self) -> list[StatusName]: ...
     @property
     def robot(self) -> Robot: ...
@@ -455,16 +580,47 @@ class Trajectory:
 def simulate(
     robot: Robot,
     scene: Scene,
-    path: str | Path = "circle",
-    scheme: SchemeName = "aloa",
+    path: str | Path | None = None,
+    scheme: SchemeName | None = None,
     duration: float | None = None,
-    dt: float = 1e-3,
+    dt: float | None = None,
     q0: npt.ArrayLike | None = None,
     dq0: npt.ArrayLike | None = None,
-    solver: SolverName = "pc",
+    solver: SolverName | None = None,
     progress: Callable[[int, int], object] | None = None,
-    **settings: Any,
+    obstacle_trajectories: dict[int, ObstacleTrajectory] | None = None,
+    **settings: Unpack[Settings],
 ) -> Trajectory: ...
+
+@final
+class ObstacleTrajectory:
+    """How an obstacle moves over a simulation: along a line or around a circle."""
+
+    @staticmethod
+    def line(velocity: npt.ArrayLike) -> ObstacleTrajectory: ...
+    @staticmethod
+    def circle(
+        center: npt.ArrayLike, axis: npt.ArrayLike, angular_speed: float
+    ) -> ObstacleTrajectory: ...
+    def pose_at(self, start: npt.ArrayLike, t: float) -> _F: ...
+
+def run_campaign(
+    robot: Robot,
+    scenes: int = 500,
+    seed: int = 0,
+    schemes: Sequence[str] | None = None,
+    dt: float = 0.01,
+    paths: Sequence[str | Path] | None = None,
+    duration: float | None = None,
+    spheres: tuple[int, int] | None = None,
+    radius: tuple[float, float] | None = None,
+    clearance: tuple[float, float] | None = None,
+    start_clearance: float | None = None,
+    progress: Callable[[int, int], object] | None = None,
+    solver: SolverName | None = None,
+    **settings: Any,
+) -> dict[str, Any]:
+    """A randomised campaign (see ``aloa.campaign``, which adds the progress bar)."""
 
 @final
 class Scenario:
@@ -490,11 +646,11 @@ class Scenario:
     def settings(self) -> dict[str, Any]: ...
     def simulate(
         self,
-        dt: float = 1e-3,
+        dt: float | None = None,
         duration: float | None = None,
-        solver: SolverName = "pc",
+        solver: SolverName | None = None,
         progress: Callable[[int, int], object] | None = None,
-        **settings: Any,
+        **settings: Unpack[Settings],
     ) -> Trajectory: ...
 
 def scenario(name: str) -> Scenario: ...

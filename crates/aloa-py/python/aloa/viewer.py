@@ -22,16 +22,15 @@ import contextlib
 import io
 import math
 import os
+import socket
 import sys
 import threading
 import time
-import warnings
-from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from . import _atomic, _geometry
+from . import _atomic, _draw_viser, _geometry
 from ._aloa import Controller, Trajectory
 from ._run import RunRecord
 
@@ -39,6 +38,8 @@ if TYPE_CHECKING:
     import viser
 
 __all__ = ["COLOURS", "Viewer", "export_html", "view"]
+
+SHAPE_DRAWERS = _draw_viser.DRAWERS  # one drawing function per shape kind
 
 # RGB 0-255. Hues far apart, so each thing can be told from the others in a screenshot.
 COLOURS: dict[str, tuple[int, int, int]] = {
@@ -53,6 +54,8 @@ SPEEDS = {"0.1x": 0.1, "0.25x": 0.25, "0.5x": 0.5, "1x": 1.0, "2x": 2.0, "5x": 5
 REDRAW_HZ = 30.0
 # Points kept of a path line: a long run at 1 kHz is thinned to this many.
 PATH_POINTS = 2000
+# A live view redraws its growing path lines at most this often, s.
+PATH_REFRESH_S = 0.5
 
 
 def _viser() -> Any:
@@ -63,7 +66,25 @@ def _viser() -> Any:
     return viser
 
 
+def _check_address(host: Any, port: Any) -> None:
+    """Refuses an address no server can bind (viser would try port after port forever)."""
+    if not isinstance(port, int) or isinstance(port, bool) or not 0 <= port <= 65535:
+        raise ValueError(f"port: expected an integer in 0..65535, got {port!r}")
+    if not isinstance(host, str) or not host:
+        raise ValueError(f"host: expected a host name or address, got {host!r}")
+    try:
+        family, kind, proto, _, addr = socket.getaddrinfo(host, None, type=socket.SOCK_STREAM)[0]
+    except (socket.gaierror, UnicodeError) as e:
+        raise ValueError(f"host: cannot serve on {host!r} ({e})") from None
+    with socket.socket(family, kind, proto) as probe:
+        try:
+            probe.bind((addr[0], 0))  # any free port: only the address is in question here
+        except OSError as e:
+            raise ValueError(f"host: cannot serve on {host!r} ({e.strerror})") from None
+
+
 def _start_server(host: str, port: int) -> viser.ViserServer:
+    _check_address(host, port)
     # viser prints a banner on stdout, unasked; aloa says where it serves itself.
     with contextlib.redirect_stdout(io.StringIO()):
         return _viser().ViserServer(host=host, port=port, verbose=False)
@@ -73,126 +94,6 @@ def _stop_server(server: viser.ViserServer) -> None:
     # ... and announces the stop from its own thread.
     with contextlib.redirect_stdout(io.StringIO()):
         server.stop()
-
-
-def _wxyz(rotation: np.ndarray) -> np.ndarray:
-    import viser.transforms as tf
-
-    return tf.SO3.from_matrix(np.asarray(rotation, float)).wxyz
-
-
-def _rgb(colour: tuple[float, float, float]) -> tuple[int, int, int]:
-    return tuple(round(255 * c) for c in colour)  # type: ignore[return-value]
-
-
-# --- one function per shape kind (see aloa._geometry) ----------------------------------------
-# Each draws `shape` in its own frame as children of the scene node `name`; `thin` is the
-# drawn radius of shapes without thickness (points, segments, the paper's links).
-
-ShapeDrawer = Callable[[Any, str, "_geometry.Shape", tuple[int, int, int], float], None]
-
-
-def _tube(scene: Any, name: str, a: Any, b: Any, radius: float, colour: Any) -> None:
-    a, b = np.asarray(a, float), np.asarray(b, float)
-    length = float(np.linalg.norm(b - a))
-    if length > 1e-9:
-        along = _geometry.frame_along(a, b)
-        scene.add_cylinder(
-            f"{name}/body",
-            radius=radius,
-            height=length,
-            color=colour,
-            radial_segments=20,
-            wxyz=_wxyz(along[:3, :3]),
-            position=(a + b) / 2,
-        )
-    scene.add_icosphere(f"{name}/end_a", radius=radius, color=colour, subdivisions=2, position=a)
-    scene.add_icosphere(f"{name}/end_b", radius=radius, color=colour, subdivisions=2, position=b)
-
-
-def _draw_point(scene: Any, name: str, shape: Any, colour: Any, thin: float) -> None:
-    scene.add_icosphere(f"{name}/ball", radius=1.5 * thin, color=colour, position=shape["point"])
-
-
-def _draw_segment(scene: Any, name: str, shape: Any, colour: Any, thin: float) -> None:
-    _tube(scene, name, shape["a"], shape["b"], 0.5 * thin, colour)
-
-
-def _draw_capsule(scene: Any, name: str, shape: Any, colour: Any, thin: float) -> None:
-    _tube(scene, name, shape["a"], shape["b"], shape["radius"] or thin, colour)
-
-
-def _draw_window(scene: Any, name: str, shape: Any, colour: Any, thin: float) -> None:
-    v = np.asarray(shape["vertices"], float)
-    for i in range(len(v)):
-        _tube(scene, f"{name}/edge{i}", v[i], v[(i + 1) % len(v)], 0.5 * thin, colour)
-
-
-def _draw_sphere(scene: Any, name: str, shape: Any, colour: Any, thin: float) -> None:
-    scene.add_icosphere(f"{name}/ball", radius=shape["radius"], color=colour, opacity=0.85)
-
-
-def _draw_box(scene: Any, name: str, shape: Any, colour: Any, thin: float) -> None:
-    dims = tuple(2.0 * np.asarray(shape["half_extents"], float))
-    scene.add_box(f"{name}/box", color=colour, dimensions=dims, opacity=0.85)
-
-
-def _draw_cylinder(scene: Any, name: str, shape: Any, colour: Any, thin: float) -> None:
-    scene.add_cylinder(
-        f"{name}/cylinder", radius=shape["radius"], height=shape["length"], color=colour
-    )
-
-
-def _draw_mesh(scene: Any, name: str, shape: Any, colour: Any, thin: float) -> None:
-    scene.add_mesh_simple(
-        f"{name}/mesh",
-        np.asarray(shape["vertices"], np.float32),
-        np.asarray(shape["faces"], np.uint32),
-        color=colour,
-        opacity=0.85,
-        flat_shading=True,
-    )
-
-
-def _draw_convex_hull(scene: Any, name: str, shape: Any, colour: Any, thin: float) -> None:
-    points = np.asarray(shape["points"], float)
-    try:
-        from scipy.spatial import ConvexHull, QhullError
-
-        hull = ConvexHull(points, qhull_options="QJ")  # joggled: flat point sets work too
-        faces = hull.simplices
-        # Qhull's facets are unoriented: turn each to face away from the centroid.
-        centre = points.mean(axis=0)
-        normals = np.cross(
-            points[faces[:, 1]] - points[faces[:, 0]], points[faces[:, 2]] - points[faces[:, 0]]
-        )
-        flip = np.einsum("ij,ij->i", normals, points[faces[:, 0]] - centre) < 0
-        faces[flip] = faces[flip][:, ::-1]
-        _draw_mesh(scene, name, {"vertices": points, "faces": faces}, colour, thin)
-    except (ImportError, QhullError, ValueError):  # too few points: draw them
-        for i, p in enumerate(points):
-            scene.add_icosphere(f"{name}/p{i}", radius=thin, color=colour, position=p)
-
-
-SHAPE_DRAWERS: dict[str, ShapeDrawer] = {
-    "point": _draw_point,
-    "segment": _draw_segment,
-    "capsule": _draw_capsule,
-    "window": _draw_window,
-    "sphere": _draw_sphere,
-    "box": _draw_box,
-    "cylinder": _draw_cylinder,
-    "convex_hull": _draw_convex_hull,
-    "mesh": _draw_mesh,
-}
-
-
-def _draw(scene: Any, name: str, shape: Any, colour: Any, thin: float) -> None:
-    drawer = SHAPE_DRAWERS.get(shape["kind"])
-    if drawer is None:
-        warnings.warn(f"aloa.viewer: no drawing for shape kind {shape['kind']!r}", stacklevel=3)
-        return
-    drawer(scene, name, shape, colour, thin)
 
 
 # --- the scene of a run ----------------------------------------------------------------------
@@ -209,6 +110,7 @@ class _RunScene:
         self._links: list[tuple[Any, Any]] = []  # (frame handle, shape) per link
         self._obstacles: list[Any] = []
         self._path_len = -1
+        self._path_time = -math.inf
         self._pairs: Any = None
         self._shown = -1
         self._build()
@@ -228,19 +130,22 @@ class _RunScene:
             node = s.add_frame(
                 f"/robot/fixed{i}",
                 show_axes=False,
-                wxyz=_wxyz(part.pose[:3, :3]),
+                wxyz=_draw_viser.wxyz(part.pose[:3, :3]),
                 position=part.pose[:3, 3],
             )
-            _draw(s, node.name, part.shape, COLOURS["fixed"], self.thin)
+            _draw_viser.draw(s, node.name, part.shape, COLOURS["fixed"], self.thin)
         for i, o in enumerate(_geometry.obstacle_shapes(rec.scene)):
             pose = rec.obstacle_poses(0)[i] if len(rec) else rec.scene.obstacles[i].pose
             node = s.add_frame(
-                f"/obstacles/{i}", show_axes=False, wxyz=_wxyz(pose[:3, :3]), position=pose[:3, 3]
+                f"/obstacles/{i}",
+                show_axes=False,
+                wxyz=_draw_viser.wxyz(pose[:3, :3]),
+                position=pose[:3, 3],
             )
-            _draw(s, node.name, o, COLOURS["obstacle"], self.thin)
+            _draw_viser.draw(s, node.name, o, COLOURS["obstacle"], self.thin)
             self._obstacles.append(node)
         q = rec.column("q")[0] if len(rec) else rec.robot.q0
-        for placed in _geometry.link_shapes(rec.robot, q):
+        for placed in _geometry.link_shapes(rec.robot, q if np.isfinite(q).all() else rec.robot.q0):
             self._add_link(len(self._links), placed)
         self._label = s.add_label(
             "/status", "", position=self._label_position(), anchor="bottom-left"
@@ -252,9 +157,12 @@ class _RunScene:
     def _add_link(self, i: int, placed: _geometry.Placed) -> None:
         pose = placed.pose
         node = self.scene.add_frame(
-            f"/robot/link{i}", show_axes=False, wxyz=_wxyz(pose[:3, :3]), position=pose[:3, 3]
+            f"/robot/link{i}",
+            show_axes=False,
+            wxyz=_draw_viser.wxyz(pose[:3, :3]),
+            position=pose[:3, 3],
         )
-        _draw(self.scene, node.name, placed.shape, COLOURS["link"], self.thin)
+        _draw_viser.draw(self.scene, node.name, placed.shape, COLOURS["link"], self.thin)
         if i < len(self._links):
             self._links[i] = (node, placed.shape)
         else:
@@ -274,7 +182,8 @@ class _RunScene:
         if len(rec):
             qs = rec.column("q")
             for k in np.linspace(0, len(rec) - 1, min(len(rec), 40)).astype(int):
-                pts.append(rec.robot.forward_kinematics(qs[k]))
+                if np.isfinite(qs[k]).all():
+                    pts.append(rec.robot.forward_kinematics(qs[k]))
             pts += [rec.column("reference"), rec.column("tip")]
         for part in _geometry.fixed_parts(rec.robot):
             pts.append(_geometry.to_world(part.pose, _geometry.shape_points(part.shape)))
@@ -302,12 +211,14 @@ class _RunScene:
         )
         return centre + direction * radius / math.sin(fov / 2) * 1.05, centre
 
-    def refresh_paths(self) -> None:
-        """(Re)draws the desired and the actual tip path if the record grew."""
+    def refresh_paths(self, every: float = 0.0) -> None:
+        """(Re)draws the desired and the actual tip path if the record grew, at most once
+        per ``every`` seconds (a live run grows at every step; the lines are long)."""
         n = len(self.record)
-        if n == self._path_len:
+        now = time.monotonic()
+        if n == self._path_len or now - self._path_time < every:
             return
-        self._path_len = n
+        self._path_len, self._path_time = n, now
         if n < 2:
             return
         keep = np.unique(np.linspace(0, n - 1, min(n, PATH_POINTS)).astype(int))
@@ -326,24 +237,33 @@ class _RunScene:
         rec = self.record
         f = rec.frame(k)
         self._shown = k
+        self._label.text = status_line(f, len(rec))
+        if not np.isfinite(f.q).all():  # a step gone wrong (NaN/inf): the arm stays put
+            if self._pairs is not None:
+                self._pairs.remove()
+                self._pairs = None
+            return
         for i, placed in enumerate(_geometry.link_shapes(rec.robot, f.q)):
             node, shape = self._links[i]
             if not _same_shape(shape, placed.shape):  # a link that changed shape: redraw it
                 node.remove()
                 self._add_link(i, placed)
                 node = self._links[i][0]
-            node.wxyz, node.position = _wxyz(placed.pose[:3, :3]), placed.pose[:3, 3]
+            node.wxyz, node.position = _draw_viser.wxyz(placed.pose[:3, :3]), placed.pose[:3, 3]
         if rec.moving:
             for node, pose in zip(self._obstacles, f.obstacle_poses):
-                node.wxyz, node.position = _wxyz(pose[:3, :3]), pose[:3, 3]
-        self._tip.position, self._target.position = f.tip, f.reference
+                node.wxyz, node.position = _draw_viser.wxyz(pose[:3, :3]), pose[:3, 3]
+        if np.isfinite(f.tip).all():
+            self._tip.position = f.tip
+        if np.isfinite(f.reference).all():
+            self._target.position = f.reference
         scene = _geometry.posed_scene(rec.scene, f.obstacle_poses) if rec.moving else rec.scene
         pairs = _geometry.active_pairs(rec.robot, scene, f.q, rec.d_outer)
         if pairs:
             segs = np.array([[a, b] for a, b, _ in pairs])
             colours = np.array(
                 [
-                    [_rgb(_geometry.distance_colour(d, rec.d_inner, rec.d_outer))] * 2
+                    [_draw_viser.rgb(_geometry.distance_colour(d, rec.d_inner, rec.d_outer))] * 2
                     for _, _, d in pairs
                 ]
             )
@@ -353,13 +273,17 @@ class _RunScene:
         elif self._pairs is not None:
             self._pairs.remove()
             self._pairs = None
-        self._label.text = status_line(f, len(rec))
 
 
 def _same_shape(a: dict[str, Any], b: dict[str, Any]) -> bool:
     if a["kind"] != b["kind"] or a.keys() != b.keys():
         return False
-    return all(np.allclose(a[k], b[k], rtol=1e-9, atol=1e-9) for k in a if k != "kind")
+    for key in a:
+        if key != "kind":
+            x, y = np.asarray(a[key], float), np.asarray(b[key], float)
+            if x.shape != y.shape or float(np.max(np.abs(x - y), initial=0.0)) > 1e-9:
+                return False
+    return True
 
 
 def status_line(f: Any, steps: int) -> str:
@@ -619,7 +543,6 @@ class Viewer:
             self._slider.value = k
 
     def _draw(self, k: int) -> None:
-        self._run_scene.refresh_paths()
         self._run_scene.show(k)
         self._info.content = self._info_text()
         self._drawn = k
@@ -647,7 +570,8 @@ class Viewer:
                         self._set_current(max(k, 0))
                     elif self._following and self._current != n - 1:
                         self._set_current(n - 1)
-                    if self._drawn != self._current or self._run_scene._path_len != n:
+                    self._run_scene.refresh_paths(every=PATH_REFRESH_S)
+                    if self._drawn != self._current:
                         self._draw(self._current)
             except Exception as e:  # a drawing failure must not kill the player silently
                 print(f"aloa viewer: {type(e).__name__}: {e}", file=sys.stderr)
@@ -698,8 +622,7 @@ def view(
     script; not in an interactive session or for a live view). ``port`` is the first one
     tried (the next free one is taken); ``port=0`` picks any free port.
     """
-    if not isinstance(port, int) or isinstance(port, bool) or not 0 <= port <= 65535:
-        raise ValueError(f"port: expected an integer in 0..65535, got {port!r}")
+    _check_address(host, port)
     if isinstance(run, Controller):
         if obstacle_poses is not None:
             raise ValueError("obstacle_poses: a live view reads them from the controller")
