@@ -1,5 +1,6 @@
 //! The settings table: every entry reads and writes its own field of `ControllerSettings`
-//! and nothing else, its defaults are SPEC §1's, its choices are exactly the enums' names,
+//! and nothing else, its defaults are SPEC §1's (and §8's for the cbf rows, cbf being the
+//! default scheme), its choices are exactly the enums' names,
 //! and a value of the wrong kind is refused by name.
 
 use aloa_core::qp::QpSolverKind;
@@ -111,13 +112,7 @@ fn choices_are_exactly_the_enums_names() {
         SettingKind::Choice(names) => names.to_vec(),
         k => panic!("{name} is {k:?}"),
     };
-    // The default scheme first; the same names as the enum's.
-    let mut schemes = names("scheme");
-    assert_eq!(schemes[0], Scheme::default().as_str());
-    schemes.sort_unstable();
-    let mut want = Scheme::ALL.map(Scheme::as_str).to_vec();
-    want.sort_unstable();
-    assert_eq!(schemes, want);
+    assert_eq!(names("scheme"), Scheme::ALL.map(Scheme::as_str).to_vec());
     assert_eq!(
         names("on_failure"),
         Fallback::ALL.map(Fallback::as_str).to_vec()
