@@ -23,8 +23,9 @@
 //! | [`scheme`] | the QP of eq. 14–17, one file per equation: eq. 6, eq. 4/5, eq. 13, the assembly, MAN |
 //! | [`qp`] | the eq.-19 solver and the Clarabel oracle |
 //! | [`controller`] | `step()`: one control tick — the order of work and the fallback policy |
-//! | [`path`] | desired tip paths with exact derivatives |
+//! | [`path`] | desired tip paths and orientations with exact derivatives |
 //! | [`sim`] | whole-trajectory simulation and its summary |
+//! | [`so3`] | rotation maths: exp, log, the left Jacobian and its derivative |
 //! | [`scenario`](mod@scenario) | the paper's eight scenarios |
 //! | [`error`] | set-up errors |
 //!
@@ -50,6 +51,7 @@ pub mod robot;
 pub mod scenario;
 pub mod scheme;
 pub mod sim;
+pub mod so3;
 
 pub use controller::{
     setting, Controller, ControllerSettings, Fallback, Setting, SettingKind, SettingValue,
@@ -60,7 +62,10 @@ pub use distance::{
 };
 pub use error::{AloaError, UrdfError};
 pub use kinematics::{forward_kinematics, KinematicsData};
-pub use path::{CurveShape, Path, PathPoint, PlanarCurve, WaypointPath};
+pub use path::{
+    Circle, CurveShape, MoveSequence, OrientationPoint, OrientationProfile, Oriented, Path,
+    PathPoint, PlanarCurve, WaypointPath,
+};
 pub use placement::{placed, update_placements};
 pub use qp::{
     Certificate, ClarabelOracle, ClarabelSettings, PcSettings, PcSolver, PcStats, QpError, QpInfo,

@@ -1,17 +1,36 @@
-//! Desired tip paths with exact first and second derivatives (SPEC §5).
+//! Desired tip paths with exact first and second derivatives (SPEC §5), and their
+//! orientation.
 //!
 //! A [`Path`] gives the tip reference `r_d(t)`, `dr_d(t)`, `ddr_d(t)` relative to a start
-//! point (the tip's initial position). Provided:
+//! point (the tip's initial position), and an orientation `R_d(t)` with its angular
+//! velocity and acceleration (world frame) for a pose task. Provided:
 //!
 //! - [`PlanarCurve`]: the paper's circle, tricuspid (deltoid) and Rhodonea (rose), traced
 //!   once with the time law `phi(t) = 2π sin²(πt / (2T))` in a plane tilted by `tau` about x;
+//! - [`Circle`](circle::Circle): a circle about any centre, in any plane through the start
+//!   ([`circle`]);
 //! - [`WaypointPath`]: a C² cubic spline through user waypoints (chord-length parameter),
-//!   traversed with a quintic time law so velocity and acceleration start and end at zero.
+//!   traversed with a quintic time law so velocity and acceleration start and end at zero;
+//! - [`MoveSequence`](moves::MoveSequence): straight moves through waypoints, one duration
+//!   each, at rest at every waypoint; a line and holding still are its one-move cases
+//!   ([`moves`]);
+//! - [`Oriented`](orientation::Oriented): any of these with an orientation, constant or
+//!   slerped between keyed orientations ([`orientation`]); without one a path holds the
+//!   start orientation.
 //!
 //! Any type implementing [`Path`] can drive a simulation.
 
+pub mod circle;
+pub mod moves;
+pub mod orientation;
+pub mod quintic;
+
+pub use circle::Circle;
+pub use moves::MoveSequence;
+pub use orientation::{OrientationPoint, OrientationProfile, Oriented};
+
 use crate::error::AloaError;
-use nalgebra::{Point3, Vector3};
+use nalgebra::{Point3, UnitQuaternion, Vector3};
 use std::f64::consts::PI;
 
 /// The reference at one instant: position, velocity, acceleration.
@@ -28,6 +47,12 @@ pub trait Path: Send + Sync {
     fn evaluate(&self, t: f64, start: &Point3<f64>) -> PathPoint;
     /// The time the path takes (s); it holds its final point afterwards.
     fn duration(&self) -> f64;
+    /// The orientation reference at time `t` for a path that starts at orientation `start`
+    /// (world frame). Derivatives are exact. By default a path holds `start`.
+    fn orientation(&self, t: f64, start: &UnitQuaternion<f64>) -> OrientationPoint {
+        let _ = t;
+        OrientationPoint::at_rest(*start)
+    }
 }
 
 /// The curves of SPEC §5.
@@ -103,7 +128,7 @@ impl PlanarCurve {
     }
 
     /// `(φ, φ', φ'')` of `φ(t) = 2π sin²(πt/(2T))`; held at 2π after `T`.
-    fn phase(&self, t: f64) -> (f64, f64, f64) {
+    pub(crate) fn phase(&self, t: f64) -> (f64, f64, f64) {
         let tt = self.duration;
         if t > tt {
             return (2.0 * PI, 0.0, 0.0);
@@ -249,6 +274,17 @@ impl WaypointPath {
     /// Total chord length (m).
     pub fn length(&self) -> f64 {
         *self.knots.last().unwrap()
+    }
+
+    /// When the tip passes each point of the spline (s): the times at which the time law
+    /// reaches each knot. The first is the start point's, 0; the waypoints follow (the
+    /// first waypoint is that start point when it is the origin).
+    pub fn knot_times(&self) -> Vec<f64> {
+        let l = self.length();
+        self.knots
+            .iter()
+            .map(|&k| self.duration * quintic::quintic_inverse(k / l))
+            .collect()
     }
 
     /// Spline position and its first two derivatives in `s`.
