@@ -27,6 +27,7 @@
 //! | [`sim`] | whole-trajectory simulation and its summary |
 //! | [`so3`] | rotation maths: exp, log, the left Jacobian and its derivative |
 //! | [`scenario`](mod@scenario) | the paper's eight scenarios |
+//! | [`campaign`] | randomised scenes near the free motion, schemes side by side, and their table |
 //! | [`error`] | set-up errors |
 //!
 //! ```
@@ -40,6 +41,7 @@
 //! assert!(summary.collision_intervals.is_empty());
 //! ```
 
+pub mod campaign;
 pub mod controller;
 pub mod distance;
 pub mod error;
@@ -53,6 +55,7 @@ pub mod scheme;
 pub mod sim;
 pub mod so3;
 
+pub use campaign::{Campaign, CampaignSpec, CampaignTable, RunOutcome, SceneSpec};
 pub use controller::{
     setting, Controller, ControllerSettings, Fallback, Setting, SettingKind, SettingValue,
     StepOutput, StepStatus, SETTINGS,

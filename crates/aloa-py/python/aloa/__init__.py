@@ -34,6 +34,7 @@ from ._aloa import (
     Controller,
     ConvexHull,
     Obstacle,
+    ObstacleTrajectory,
     Pair,
     Path,
     Point,
@@ -55,6 +56,7 @@ from ._aloa import (
     simulate,
     solve_qp,
 )
+from ._campaign import campaign
 
 __all__ = [
     "SETTINGS",
@@ -65,6 +67,7 @@ __all__ = [
     "Controller",
     "ConvexHull",
     "Obstacle",
+    "ObstacleTrajectory",
     "Pair",
     "Path",
     "Point",
@@ -81,6 +84,7 @@ __all__ = [
     "UrdfWarning",
     "Window",
     "__version__",
+    "campaign",
     "paths",
     "scenario",
     "scenarios",
