@@ -3,7 +3,7 @@
 //! the core sees a value, and every failure is a `ValueError` naming the argument.
 
 use crate::errors::value_error;
-use nalgebra::{DMatrix, DVector, Point3, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix3, Point3, Rotation3, UnitQuaternion, Vector3};
 use numpy::ndarray::Array2;
 use numpy::{
     AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayDyn, PyArrayLikeDyn, PyArrayMethods,
@@ -186,6 +186,59 @@ pub fn points(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<Point3<f64>>> 
     Ok(m.row_iter()
         .map(|r| Point3::new(r[0], r[1], r[2]))
         .collect())
+}
+
+/// How far from orthonormal a rotation matrix may be.
+pub const ROTATION_TOL: f64 = 1e-6;
+
+/// `r` as a rotation if it is one: orthonormal within [`ROTATION_TOL`], determinant +1.
+pub fn checked_rotation(r: &Matrix3<f64>, name: &str) -> PyResult<UnitQuaternion<f64>> {
+    let off = (r.transpose() * r - Matrix3::identity()).abs().max();
+    if off.is_nan() || off > ROTATION_TOL || r.determinant() < 0.0 {
+        return Err(value_error(
+            name,
+            "expected a rotation matrix (orthonormal, determinant +1)",
+        ));
+    }
+    Ok(UnitQuaternion::from_rotation_matrix(
+        &Rotation3::from_matrix_unchecked(*r),
+    ))
+}
+
+/// A finite 3×3 rotation matrix.
+pub fn rotation(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<UnitQuaternion<f64>> {
+    let m = matrix(obj, name, Some(3), Some(3))?;
+    checked_rotation(&Matrix3::from_fn(|i, j| m[(i, j)]), name)
+}
+
+/// A `(k, 3, 3)` array of finite rotation matrices.
+pub fn rotations(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<UnitQuaternion<f64>>> {
+    let (shape, values) = fetch(obj, name)?;
+    if !(shape.len() == 3 && shape[1] == 3 && shape[2] == 3) {
+        return Err(value_error(
+            name,
+            format!("expected shape (k, 3, 3), got {}", shape_str(&shape)),
+        ));
+    }
+    check_finite(&values, name, Finite::Required)?;
+    values
+        .chunks_exact(9)
+        .enumerate()
+        .map(|(i, m)| {
+            checked_rotation(&Matrix3::from_row_slice(m), name).map_err(|_| {
+                value_error(
+                    name,
+                    format!("entry {i} is not a rotation matrix (orthonormal, determinant +1)"),
+                )
+            })
+        })
+        .collect()
+}
+
+/// A `(3, 3)` array of a rotation.
+pub fn rotation_matrix<'py>(py: Python<'py>, r: &UnitQuaternion<f64>) -> Bound<'py, PyArray2<f64>> {
+    let m = r.to_rotation_matrix();
+    array2(py, 3, 3, |i, j| m[(i, j)])
 }
 
 /// A finite float (Python or numpy scalar, or anything `float()` takes).

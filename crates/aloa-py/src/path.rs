@@ -1,27 +1,71 @@
-//! `aloa.Path`: wraps the core's desired tip paths ([`PlanarCurve`], [`WaypointPath`],
-//! both behind the [`Path`] trait); derivatives are exact.
+//! `aloa.Path`: wraps the core's desired tip paths ([`PlanarCurve`], [`Circle`],
+//! [`WaypointPath`], [`MoveSequence`], behind the [`Path`] trait) and their orientation
+//! ([`OrientationProfile`]); derivatives are exact.
 
-use crate::convert::{array1, array_points, point3, points, scalar, vector, Finite};
+use crate::convert::{
+    array1, array_points, point3, points, rotation, rotation_matrix, rotations, scalar, vector,
+    vector3, Finite,
+};
 use crate::errors::{from_core, guard, value_error};
-use aloa_core::{CurveShape, PaperPath, Path, PlanarCurve, WaypointPath};
+use aloa_core::path::{OrientationPoint, OrientationProfile};
+use aloa_core::{
+    Circle, CurveShape, MoveSequence, PaperPath, Path, PathPoint, PlanarCurve, WaypointPath,
+};
+use nalgebra::{Point3, UnitQuaternion, Vector3};
 use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 use std::f64::consts::PI;
 
-/// The core path a `PyPath` holds.
-#[derive(Clone)]
-pub enum CorePath {
+/// The positions of a `PyPath`.
+#[derive(Clone, Debug)]
+pub enum Shape {
     Curve(PlanarCurve),
+    Circle(Circle),
     Waypoints(WaypointPath),
+    Moves(MoveSequence),
+}
+
+/// The core path a `PyPath` holds: its positions and its orientation.
+#[derive(Clone, Debug)]
+pub struct CorePath {
+    pub shape: Shape,
+    pub orientation: OrientationProfile,
 }
 
 impl CorePath {
-    pub fn as_dyn(&self) -> &dyn Path {
-        match self {
-            CorePath::Curve(c) => c,
-            CorePath::Waypoints(w) => w,
+    /// One of the paper's curves (or another planar curve), holding the start orientation.
+    pub fn curve(c: PlanarCurve) -> Self {
+        Self::of(Shape::Curve(c))
+    }
+    fn of(shape: Shape) -> Self {
+        Self {
+            shape,
+            orientation: OrientationProfile::Hold,
         }
+    }
+    fn positions(&self) -> &dyn Path {
+        match &self.shape {
+            Shape::Curve(c) => c,
+            Shape::Circle(c) => c,
+            Shape::Waypoints(w) => w,
+            Shape::Moves(m) => m,
+        }
+    }
+    pub fn as_dyn(&self) -> &dyn Path {
+        self
+    }
+}
+
+impl Path for CorePath {
+    fn evaluate(&self, t: f64, start: &Point3<f64>) -> PathPoint {
+        self.positions().evaluate(t, start)
+    }
+    fn duration(&self) -> f64 {
+        self.positions().duration().max(self.orientation.duration())
+    }
+    fn orientation(&self, t: f64, start: &UnitQuaternion<f64>) -> OrientationPoint {
+        self.orientation.evaluate(t, start)
     }
 }
 
@@ -57,8 +101,32 @@ fn curve(shape: CurveShape, tilt: Arg<'_, '_>, duration: Arg<'_, '_>) -> PyResul
     };
     c.validate().map_err(from_core)?;
     Ok(PyPath {
-        inner: CorePath::Curve(c),
+        inner: CorePath::curve(c),
     })
+}
+
+/// `orientations` keyed at `times` (one rotation per time), or the start orientation held
+/// when `None`.
+fn keyed(orientations: Arg<'_, '_>, times: &[f64]) -> PyResult<OrientationProfile> {
+    let Some(o) = orientations.filter(|o| !o.is_none()) else {
+        return Ok(OrientationProfile::Hold);
+    };
+    let rs = rotations(o, "orientations")?;
+    if rs.len() != times.len() {
+        return Err(value_error(
+            "orientations",
+            format!(
+                "need one orientation per waypoint: {} orientations for {} waypoints",
+                rs.len(),
+                times.len()
+            ),
+        ));
+    }
+    OrientationProfile::keys(times, &rs).map_err(from_core)
+}
+
+fn offsets(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<Vector3<f64>>> {
+    Ok(points(obj, name)?.iter().map(|p| p.coords).collect())
 }
 
 impl PyPath {
@@ -68,7 +136,7 @@ impl PyPath {
             .parse()
             .map_err(|e| value_error("path", format!("{e} (or a Path)")))?;
         Ok(Self {
-            inner: CorePath::Curve(path.curve()),
+            inner: CorePath::curve(path.curve()),
         })
     }
 
@@ -87,17 +155,73 @@ impl PyPath {
 #[pymethods]
 impl PyPath {
     /// Circle of `radius` (SPEC §5: 0.2 m), in the plane tilted by `tilt` about x, traced in
-    /// `duration` seconds.
+    /// `duration` seconds; or, with `center` (an offset from the start, m) and/or `normal`,
+    /// the circle about that centre in the plane normal to `normal` through the start.
     #[staticmethod]
-    #[pyo3(signature = (radius=None, tilt=None, duration=None))]
-    fn circle(radius: Arg<'_, '_>, tilt: Arg<'_, '_>, duration: Arg<'_, '_>) -> PyResult<Self> {
-        curve(
-            CurveShape::Circle {
-                radius: opt(radius, "radius", 0.2)?,
-            },
-            tilt,
-            duration,
-        )
+    #[pyo3(signature = (radius=None, tilt=None, duration=None, *, center=None, normal=None))]
+    fn circle(
+        radius: Arg<'_, '_>,
+        tilt: Arg<'_, '_>,
+        duration: Arg<'_, '_>,
+        center: Arg<'_, '_>,
+        normal: Arg<'_, '_>,
+    ) -> PyResult<Self> {
+        let center = center.filter(|c| !c.is_none());
+        let normal = normal.filter(|n| !n.is_none());
+        if center.is_none() && normal.is_none() {
+            return curve(
+                CurveShape::Circle {
+                    radius: opt(radius, "radius", 0.2)?,
+                },
+                tilt,
+                duration,
+            );
+        }
+        if tilt.is_some_and(|t| !t.is_none()) && normal.is_some() {
+            return Err(value_error(
+                "tilt",
+                "give the plane by `normal` or by `tilt`, not both",
+            ));
+        }
+        let tilt = opt(tilt, "tilt", PI / 6.0)?;
+        let normal = match normal {
+            Some(n) => vector3(n, "normal")?,
+            None => Vector3::new(0.0, -tilt.sin(), tilt.cos()),
+        };
+        let duration = opt(duration, "duration", 10.0)?;
+        let center = match center {
+            Some(c) => {
+                let c = vector3(c, "center")?;
+                if let Some(r) = radius.filter(|r| !r.is_none()) {
+                    let r = scalar(r, "radius")?;
+                    if (c.norm() - r).abs() > 1e-9 * r.abs().max(c.norm()) {
+                        return Err(value_error(
+                            "radius",
+                            format!(
+                                "the centre is {} m from the start, so the radius is that; got {r}",
+                                c.norm()
+                            ),
+                        ));
+                    }
+                }
+                c
+            }
+            None => {
+                // The paper's choice: the centre a radius along −x from the start, projected
+                // into the plane (−y when the plane is normal to x).
+                let r = opt(radius, "radius", 0.2)?;
+                let n = normal.try_normalize(0.0).unwrap_or_else(Vector3::z);
+                let mut d = -Vector3::x() + n * n.x;
+                if d.norm() < 1e-6 {
+                    d = -Vector3::y() + n * n.y;
+                }
+                d.normalize() * r
+            }
+        };
+        let c = Circle::new(center, normal, duration).map_err(from_core)?;
+        Ok(Self {
+            inner: CorePath::of(Shape::Circle(c)),
+        })
     }
 
     /// Tricuspid (deltoid) of size `a` (SPEC §5: 0.05 m).
@@ -130,21 +254,143 @@ impl PyPath {
     }
 
     /// A smooth (C²) path through `points` (`(k, 3)` offsets from the start, m), starting
-    /// and stopping at rest, taking `duration` seconds.
+    /// and stopping at rest, taking `duration` seconds; `orientations` (`(k, 3, 3)`) are
+    /// reached as the tip passes each point, slerped between.
     #[staticmethod]
-    fn waypoints(points: &Bound<'_, PyAny>, duration: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let pts: Vec<nalgebra::Vector3<f64>> = self::points(points, "points")?
-            .iter()
-            .map(|p| p.coords)
-            .collect();
+    #[pyo3(signature = (points, duration, orientations=None))]
+    fn waypoints(
+        points: &Bound<'_, PyAny>,
+        duration: &Bound<'_, PyAny>,
+        orientations: Arg<'_, '_>,
+    ) -> PyResult<Self> {
+        let pts = offsets(points, "points")?;
+        if duration.len().is_ok() {
+            return Err(value_error(
+                "duration",
+                "expected one float; for one duration per waypoint use Path.moves",
+            ));
+        }
         let duration = scalar(duration, "duration")?;
-        guard(|| {
-            WaypointPath::new(&pts, duration)
-                .map(|w| Self {
-                    inner: CorePath::Waypoints(w),
-                })
-                .map_err(from_core)
+        let w = guard(|| WaypointPath::new(&pts, duration).map_err(from_core))?;
+        // The spline's knots include the start unless the first point is the origin.
+        let times = w.knot_times();
+        let orientation = keyed(orientations, &times[times.len() - pts.len()..])?;
+        Ok(Self {
+            inner: CorePath {
+                shape: Shape::Waypoints(w),
+                orientation,
+            },
         })
+    }
+
+    /// Straight moves through `points` (`(k, 3)` offsets from the start, m), move `i`
+    /// taking `durations[i]` seconds, at rest at every point; `orientations` (`(k, 3, 3)`)
+    /// are reached with the points, slerped along each move.
+    #[staticmethod]
+    #[pyo3(signature = (points, durations, orientations=None))]
+    fn moves(
+        points: &Bound<'_, PyAny>,
+        durations: &Bound<'_, PyAny>,
+        orientations: Arg<'_, '_>,
+    ) -> PyResult<Self> {
+        let pts = offsets(points, "points")?;
+        let durations = vector(durations, "durations", None, Finite::Required)?;
+        let m = MoveSequence::new(&pts, &durations).map_err(from_core)?;
+        let orientation = keyed(orientations, m.arrival_times())?;
+        Ok(Self {
+            inner: CorePath {
+                shape: Shape::Moves(m),
+                orientation,
+            },
+        })
+    }
+
+    /// One straight move to `to` (an offset from the start, m) in `duration` seconds, at
+    /// rest at both ends, turning to `orientation` (`(3, 3)`) on the way if given.
+    #[staticmethod]
+    #[pyo3(signature = (to, duration, orientation=None))]
+    fn line(
+        to: &Bound<'_, PyAny>,
+        duration: &Bound<'_, PyAny>,
+        orientation: Arg<'_, '_>,
+    ) -> PyResult<Self> {
+        let to = vector3(to, "to")?;
+        let duration = scalar(duration, "duration")?;
+        Self::one_move(MoveSequence::line(to, duration), orientation)
+    }
+
+    /// Holding the start point for `duration` seconds, turning to `orientation` (`(3, 3)`)
+    /// meanwhile if given.
+    #[staticmethod]
+    #[pyo3(signature = (duration, orientation=None))]
+    fn hold(duration: &Bound<'_, PyAny>, orientation: Arg<'_, '_>) -> PyResult<Self> {
+        let duration = scalar(duration, "duration")?;
+        Self::one_move(MoveSequence::hold(duration), orientation)
+    }
+
+    /// This path's positions with one constant orientation (`(3, 3)`, world frame) from the
+    /// start: a tip that starts elsewhere is turned there by the pose task's feedback.
+    fn with_orientation(&self, rotation: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let r = self::rotation(rotation, "rotation")?;
+        Ok(Self {
+            inner: CorePath {
+                shape: self.inner.shape.clone(),
+                orientation: OrientationProfile::constant(r).map_err(from_core)?,
+            },
+        })
+    }
+
+    /// This path's positions with orientations `rotations` (`(k, 3, 3)`, world frame)
+    /// reached at `times` (increasing, s), slerped from the start orientation on.
+    fn with_orientations(
+        &self,
+        times: &Bound<'_, PyAny>,
+        rotations: &Bound<'_, PyAny>,
+    ) -> PyResult<Self> {
+        let times = vector(times, "times", None, Finite::Required)?;
+        let rs = self::rotations(rotations, "rotations")?;
+        Ok(Self {
+            inner: CorePath {
+                shape: self.inner.shape.clone(),
+                orientation: OrientationProfile::keys(&times, &rs).map_err(from_core)?,
+            },
+        })
+    }
+
+    /// `"hold"` (the start orientation, the default), `"constant"` or `"keys"`.
+    #[getter]
+    fn orientation_kind(&self) -> &'static str {
+        match self.inner.orientation {
+            OrientationProfile::Hold => "hold",
+            OrientationProfile::Constant(_) => "constant",
+            OrientationProfile::Keys { .. } => "keys",
+        }
+    }
+
+    /// `(R, omega, domega)` at time `t` for a tip that starts at orientation `start`
+    /// (`(3, 3)`; the identity if omitted): the rotation `(3, 3)` and its world angular
+    /// velocity and acceleration `(3,)`.
+    #[pyo3(signature = (t, start=None))]
+    fn orientation<'py>(
+        &self,
+        py: Python<'py>,
+        t: &Bound<'py, PyAny>,
+        start: Arg<'_, 'py>,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let t = scalar(t, "t")?;
+        let start = match start.filter(|s| !s.is_none()) {
+            Some(s) => self::rotation(s, "start")?,
+            None => UnitQuaternion::identity(),
+        };
+        let o = guard(|| Ok(self.inner.orientation.evaluate(t, &start)))?;
+        PyTuple::new(
+            py,
+            [
+                rotation_matrix(py, &o.rotation).into_any(),
+                array1(py, o.omega.as_slice()).into_any(),
+                array1(py, o.domega.as_slice()).into_any(),
+            ],
+        )
     }
 
     /// One of the paper's curves by name: `"circle"`, `"tricuspid"`, `"rhodonea"`.
@@ -153,16 +399,19 @@ impl PyPath {
         Self::paper(name)
     }
 
-    /// `"circle"`, `"tricuspid"`, `"rhodonea"` or `"waypoints"`.
+    /// `"circle"`, `"tricuspid"`, `"rhodonea"`, `"waypoints"` or `"moves"` (lines and
+    /// holds are moves).
     #[getter]
     fn kind(&self) -> &'static str {
-        match &self.inner {
-            CorePath::Curve(c) => match c.shape {
+        match &self.inner.shape {
+            Shape::Curve(c) => match c.shape {
                 CurveShape::Circle { .. } => "circle",
                 CurveShape::Tricuspid { .. } => "tricuspid",
                 CurveShape::Rhodonea { .. } => "rhodonea",
             },
-            CorePath::Waypoints(_) => "waypoints",
+            Shape::Circle(_) => "circle",
+            Shape::Waypoints(_) => "waypoints",
+            Shape::Moves(_) => "moves",
         }
     }
 
@@ -220,8 +469,39 @@ impl PyPath {
     }
 
     fn __repr__(&self) -> String {
-        match &self.inner {
-            CorePath::Curve(c) => {
+        let turn = match self.inner.orientation {
+            OrientationProfile::Hold => "",
+            OrientationProfile::Constant(_) => ".with_orientation(...)",
+            OrientationProfile::Keys { .. } => ".with_orientations(...)",
+        };
+        format!("{}{turn}", self.shape_repr())
+    }
+}
+
+impl PyPath {
+    fn one_move(
+        m: Result<MoveSequence, aloa_core::AloaError>,
+        orientation: Arg<'_, '_>,
+    ) -> PyResult<Self> {
+        let m = m.map_err(from_core)?;
+        let orientation = match orientation.filter(|o| !o.is_none()) {
+            Some(o) => {
+                let r = rotation(o, "orientation")?;
+                OrientationProfile::keys(m.arrival_times(), &[r]).map_err(from_core)?
+            }
+            None => OrientationProfile::Hold,
+        };
+        Ok(Self {
+            inner: CorePath {
+                shape: Shape::Moves(m),
+                orientation,
+            },
+        })
+    }
+
+    fn shape_repr(&self) -> String {
+        match &self.inner.shape {
+            Shape::Curve(c) => {
                 let size = match c.shape {
                     CurveShape::Circle { radius } => format!("radius={radius}"),
                     CurveShape::Tricuspid { a } => format!("a={a}"),
@@ -234,10 +514,22 @@ impl PyPath {
                     c.duration
                 )
             }
-            CorePath::Waypoints(w) => format!(
+            Shape::Circle(c) => format!(
+                "Path.circle(radius={}, center={:?}, normal={:?}, duration={})",
+                c.radius(),
+                c.center().as_slice(),
+                c.normal().as_slice(),
+                c.duration()
+            ),
+            Shape::Waypoints(w) => format!(
                 "Path.waypoints(length={:.4}, duration={})",
                 w.length(),
                 w.duration()
+            ),
+            Shape::Moves(m) => format!(
+                "Path.moves({} points, duration={})",
+                m.waypoints().len(),
+                m.duration()
             ),
         }
     }

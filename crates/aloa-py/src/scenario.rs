@@ -60,7 +60,7 @@ impl PyScenario {
     #[getter]
     fn reference_path(&self) -> PyPath {
         PyPath {
-            inner: CorePath::Curve(self.inner.path.curve()),
+            inner: CorePath::curve(self.inner.path.curve()),
         }
     }
     /// The controller settings of the scenario, as keyword names.
@@ -90,7 +90,7 @@ impl PyScenario {
         Run {
             robot,
             scene,
-            path: CorePath::Curve(self.inner.path.curve()),
+            path: CorePath::curve(self.inner.path.curve()),
             settings,
             options,
         }

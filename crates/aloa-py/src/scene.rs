@@ -1,48 +1,30 @@
 //! `aloa.Obstacle`, `aloa.Scene` and `aloa.Pair`: wrap the core's obstacles, scenes and
 //! link–obstacle pairs (SPEC §4).
 
-use crate::convert::{array1, array2, matrix, point3, points, scalar, vector3};
+use crate::convert::{
+    array1, array2, checked_rotation, matrix, point3, points, rotation, scalar, vector3,
+};
 use crate::errors::{from_core, from_scene, guard, value_error};
 use crate::robot::PyRobot;
 use aloa_core::distance::{DistanceData, Obstacle, ObstacleShape, ObstacleTrajectory, Pair, Scene};
 use aloa_core::{placed, PaperObstacle};
-use nalgebra::{Isometry3, Matrix3, Matrix4, Rotation3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Matrix4, Translation3, UnitQuaternion, Vector3};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-
-/// How far from orthonormal a rotation matrix may be.
-const ROTATION_TOL: f64 = 1e-6;
-
-/// A 3×3 rotation matrix argument, checked to be orthonormal with determinant +1.
-fn rotation(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<UnitQuaternion<f64>> {
-    let m = matrix(obj, name, Some(3), Some(3))?;
-    let r = Matrix3::from_fn(|i, j| m[(i, j)]);
-    let off = (r.transpose() * r - Matrix3::identity()).abs().max();
-    if off > ROTATION_TOL || r.determinant() < 0.0 {
-        return Err(value_error(
-            name,
-            "expected a rotation matrix (orthonormal, determinant +1)",
-        ));
-    }
-    Ok(UnitQuaternion::from_rotation_matrix(
-        &Rotation3::from_matrix_unchecked(r),
-    ))
-}
 
 /// A 4×4 homogeneous transform argument (rotation block checked, last row `0 0 0 1`).
 pub fn isometry(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Isometry3<f64>> {
     let m = matrix(obj, name, Some(4), Some(4))?;
     let last_row_ok = (0..3).all(|j| m[(3, j)] == 0.0) && m[(3, 3)] == 1.0;
     let r = Matrix3::from_fn(|i, j| m[(i, j)]);
-    let off = (r.transpose() * r - Matrix3::identity()).abs().max();
-    if !last_row_ok || off > ROTATION_TOL || r.determinant() < 0.0 {
+    let rot = checked_rotation(&r, name).ok().filter(|_| last_row_ok);
+    let Some(rot) = rot else {
         return Err(value_error(
             name,
             "expected a 4x4 homogeneous transform (rotation block orthonormal, last row 0 0 0 1)",
         ));
-    }
-    let rot = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
+    };
     Ok(Isometry3::from_parts(
         Translation3::new(m[(0, 3)], m[(1, 3)], m[(2, 3)]),
         rot,

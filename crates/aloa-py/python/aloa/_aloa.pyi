@@ -466,9 +466,15 @@ class Path:
 
     @staticmethod
     def circle(
-        radius: float | None = None, tilt: float | None = None, duration: float | None = None
+        radius: float | None = None,
+        tilt: float | None = None,
+        duration: float | None = None,
+        *,
+        center: npt.ArrayLike | None = None,
+        normal: npt.ArrayLike | None = None,
     ) -> Path:
-        """Radius 0.2 m, tilt pi/6, duration 10 s unless given (SPEC §5)."""
+        """Radius 0.2 m, tilt pi/6, duration 10 s unless given (SPEC §5); with ``center``
+        (offset from the start) and/or ``normal``, the circle about that centre in that plane."""
     @staticmethod
     def tricuspid(
         a: float | None = None, tilt: float | None = None, duration: float | None = None
@@ -483,11 +489,33 @@ class Path:
     ) -> Path:
         """Size a = 0.06 m, k = 2, tilt pi/6, duration 10 s unless given (SPEC §5)."""
     @staticmethod
-    def waypoints(points: npt.ArrayLike, duration: float) -> Path: ...
+    def waypoints(
+        points: npt.ArrayLike, duration: float, orientations: npt.ArrayLike | None = None
+    ) -> Path:
+        """C2 spline through (k, 3) offsets; (k, 3, 3) orientations reached at each point."""
+    @staticmethod
+    def moves(
+        points: npt.ArrayLike, durations: npt.ArrayLike, orientations: npt.ArrayLike | None = None
+    ) -> Path:
+        """Straight moves through (k, 3) offsets, one duration each, at rest at every point."""
+    @staticmethod
+    def line(to: npt.ArrayLike, duration: float, orientation: npt.ArrayLike | None = None) -> Path:
+        """One straight move to the offset ``to``, at rest at both ends."""
+    @staticmethod
+    def hold(duration: float, orientation: npt.ArrayLike | None = None) -> Path:
+        """Hold the start point (turning to ``orientation`` if given)."""
     @staticmethod
     def named(name: Literal["circle", "tricuspid", "rhodonea"]) -> Path: ...
+    def with_orientation(self, rotation: npt.ArrayLike) -> Path:
+        """The same positions with one constant (3, 3) orientation, world frame."""
+    def with_orientations(self, times: npt.ArrayLike, rotations: npt.ArrayLike) -> Path:
+        """The same positions, slerped from the start orientation through (k, 3, 3) keys."""
     @property
-    def kind(self) -> Literal["circle", "tricuspid", "rhodonea", "waypoints"]: ...
+    def orientation_kind(self) -> Literal["hold", "constant", "keys"]: ...
+    def orientation(self, t: float, start: npt.ArrayLike | None = None) -> tuple[_F, _F, _F]:
+        """(R (3, 3), omega (3,), domega (3,)) at time t for a tip starting at ``start``."""
+    @property
+    def kind(self) -> Literal["circle", "tricuspid", "rhodonea", "waypoints", "moves"]: ...
     @property
     def duration(self) -> float: ...
     def evaluate(self, t: float, start: npt.ArrayLike) -> tuple[_F, _F, _F]:
