@@ -8,7 +8,7 @@
 
 mod common;
 
-use aloa_core::distance::{LinkShape, Obstacle};
+use aloa_core::distance::{distance_segment_point, LinkShape, Obstacle};
 use common::Rng;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
@@ -95,4 +95,69 @@ fn box_and_hull_distances_do_not_depend_on_the_scale() {
         }
     }
     assert!(checked >= 400, "{checked}");
+}
+
+#[test]
+fn needles_and_their_tiny_features_are_measured_exactly() {
+    // The scene fuzz target's needle: a hull 1 m long and 7 µm across, whose base vertex
+    // a 7 µm link ends on. GJK's simplex treats the base's triangles as degenerate and put
+    // the link 3.9e-6 m away; its answer is now checked against the separating axis it
+    // implies, and recomputed from the boundary triangles when the two disagree.
+    let (a6, t) = (-6.683e-6, -2.057e-14);
+    let needle: Vec<Point3<f64>> = [
+        [5.9e-7, 1.0, a6],
+        [a6, t, t],
+        [t, t, t],
+        [t, t, 0.9973 * a6],
+        [a6, a6, a6],
+        [-2.7e-16, 2.47e-7, 1e-8],
+    ]
+    .iter()
+    .map(|p| Point3::new(p[0], p[1], p[2]))
+    .collect();
+    let mut rng = Rng::new(6683);
+    for case in 0..20 {
+        let pose = if case == 0 {
+            Isometry3::identity()
+        } else {
+            let axis = Vector3::new(rng.normal(), rng.normal(), rng.normal()).normalize();
+            Isometry3::from_parts(
+                Translation3::new(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), 0.0),
+                UnitQuaternion::from_scaled_axis(axis * rng.uniform(0.0, 3.0)),
+            )
+        };
+        let world: Vec<Point3<f64>> = needle.iter().map(|p| pose * p).collect();
+        let hull = Obstacle::convex_hull(world.clone()).unwrap();
+        // The fuzzer's link: 6.7 µm long, ending on the base vertex (a6, a6, a6).
+        let (a, b) = (
+            pose * Point3::new(t, a6, a6),
+            pose * Point3::new(a6, a6, a6),
+        );
+        let d = hull.contact(&LinkShape::segment(a, b)).distance;
+        assert!(
+            d.abs() <= 1e-12,
+            "case {case}: the link touches the hull, got {d:e}"
+        );
+        // Moved off by a few micrometres: between the separating-axis lower bound over many
+        // directions and the distance to the nearest hull point.
+        let off = Vector3::new(rng.normal(), rng.normal(), rng.normal()).normalize() * 3e-6;
+        let (a, b) = (a + off, b + off);
+        let d = hull.contact(&LinkShape::segment(a, b)).distance;
+        let upper = world
+            .iter()
+            .map(|p| distance_segment_point(&a, &b, p))
+            .fold(f64::INFINITY, f64::min);
+        let lower = (0..4000)
+            .map(|_| Vector3::new(rng.normal(), rng.normal(), rng.normal()).normalize())
+            .map(|n| {
+                let top = world
+                    .iter()
+                    .map(|p| n.dot(&p.coords))
+                    .fold(f64::MIN, f64::max);
+                n.dot(&a.coords).min(n.dot(&b.coords)) - top
+            })
+            .fold(f64::MIN, f64::max);
+        assert!(d <= upper + 1e-12, "case {case}: {d:e} beyond {upper:e}");
+        assert!(d >= lower - 1e-12, "case {case}: {d:e} below {lower:e}");
+    }
 }

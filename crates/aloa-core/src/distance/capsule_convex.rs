@@ -23,6 +23,7 @@ use super::convert::{
 use super::link::Capsule;
 use super::proximity::{fallback_normal, Proximity, DEGENERATE_DISTANCE};
 use super::segment_point::closest_points_segment_point;
+use super::segment_triangle::closest_points_segment_triangle;
 
 /// A supporting plane of a polytope: `normal · x <= offset` for every point `x` of it, with
 /// equality on a face. `normal` is unit and outward.
@@ -73,11 +74,34 @@ impl EdgeAxis {
     }
 }
 
-/// The candidate separating axes of a polytope, in world coordinates.
+/// The candidate separating axes of a polytope, and its boundary triangles, in world
+/// coordinates.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct SatAxes<'a> {
     pub planes: &'a [Plane],
     pub edges: &'a [EdgeAxis],
+    pub triangles: &'a [[Point3<f64>; 3]],
+}
+
+/// The 12 boundary triangles of a box of `half_extents` centred at its frame's origin.
+pub(crate) fn box_triangles(h: &Vector3<f64>) -> [[Point3<f64>; 3]; 12] {
+    let corner = |k: usize| {
+        let s = |bit: usize| if k & bit == 0 { -1.0 } else { 1.0 };
+        Point3::new(s(1) * h.x, s(2) * h.y, s(4) * h.z)
+    };
+    // Two triangles per face; each face's four corners by the bits of the other two axes.
+    let mut out = [[Point3::origin(); 3]; 12];
+    for axis in 0..3 {
+        let (u, v) = (1 << ((axis + 1) % 3), 1 << ((axis + 2) % 3));
+        for side in 0..2 {
+            let base = side << axis;
+            let quad = [base, base | u, base | u | v, base | v].map(corner);
+            let k = 4 * axis + 2 * side;
+            out[k] = [quad[0], quad[1], quad[2]];
+            out[k + 1] = [quad[0], quad[2], quad[3]];
+        }
+    }
+    out
 }
 
 /// The 6 face planes and 12 edges of a box of `half_extents` centred at the origin of its
@@ -133,9 +157,11 @@ pub fn contact_capsule_cuboid(
     let (planes, edges) = box_features(half_extents);
     let planes = planes.map(|p| p.transformed(pose));
     let edges = edges.map(|e| e.transformed(pose));
+    let triangles = box_triangles(half_extents).map(|t| t.map(|p| pose * p));
     let sat = SatAxes {
         planes: &planes,
         edges: &edges,
+        triangles: &triangles,
     };
     contact_capsule_polytope(
         link,
@@ -200,9 +226,15 @@ pub(crate) fn contact_capsule_polytope<G: SupportMap + ?Sized>(
     let from_unit = |p: Vector| point_from_glam(p / factor) + center.coords;
     match gjk::closest_points(&unit_pose, &seg, &unit_shape, f64::MAX, true, &mut simplex) {
         GJKResult::ClosestPoints(p1, p2, dir) => {
-            let (c, o) = (from_unit(p1), from_unit(p2));
+            let (mut c, mut o) = (from_unit(p1), from_unit(p2));
+            let mut d0 = (c - o).norm();
+            if d0 > DEGENERATE_DISTANCE && !separation_certified(link, shape, pose, &c, &o, size) {
+                // GJK's simplex degenerated (features far smaller than the shapes): the
+                // exact distance to the boundary triangles instead.
+                (c, o) = nearest_triangle_points(link, axes.triangles).unwrap_or((c, o));
+                d0 = (c - o).norm();
+            }
             let diff = c - o;
-            let d0 = diff.norm();
             if d0 > DEGENERATE_DISTANCE {
                 with_radius(c, o, d0, diff / d0, link.radius)
             } else {
@@ -221,6 +253,40 @@ pub(crate) fn contact_capsule_polytope<G: SupportMap + ?Sized>(
             penetration_sat(link, shape, pose, center, axes)
         }
     }
+}
+
+/// `true` if the separating direction `C − O` proves `|C − O|` to be the distance between
+/// the link's axis and the polytope: the gap it opens between them (the axis's lowest
+/// point along it less the polytope's support) is `|C − O|`, to GJK's tolerance.
+fn separation_certified<G: SupportMap + ?Sized>(
+    link: &Capsule,
+    shape: &G,
+    pose: &Pose,
+    c: &Point3<f64>,
+    o: &Point3<f64>,
+    size: f64,
+) -> bool {
+    let d = (c - o).norm();
+    let n = (c - o) / d;
+    let top = n.dot(&point_from_glam(shape.support_point(pose, vector_to_glam(&n))).coords);
+    let gap = n.dot(&link.a.coords).min(n.dot(&link.b.coords)) - top;
+    d - gap <= 1e-7 * d + 1e-12 * size
+}
+
+/// The closest points of the link's axis and the nearest of `triangles`, for an axis
+/// outside their polytope; `None` without triangles.
+fn nearest_triangle_points(
+    link: &Capsule,
+    triangles: &[[Point3<f64>; 3]],
+) -> Option<(Point3<f64>, Point3<f64>)> {
+    triangles
+        .iter()
+        .map(|[a, b, c]| closest_points_segment_triangle(&link.a, &link.b, a, b, c))
+        .min_by(|x, y| {
+            (x.0 - x.1)
+                .norm_squared()
+                .total_cmp(&(y.0 - y.1).norm_squared())
+        })
 }
 
 /// Penetration of the link's axis into the polytope: the smallest translation of the axis
@@ -287,6 +353,16 @@ fn penetration_sat<G: SupportMap + ?Sized>(
             &(nalgebra::center(&link.a, &link.b) - center),
         );
         return with_radius(c, c, 0.0, n, link.radius);
+    }
+    if best_depth < -DEGENERATE_DISTANCE {
+        // A separating axis: GJK took the pair for touching or intersecting (its simplex
+        // degenerates for features far smaller than the shapes), but they are apart.
+        if let Some((c, o)) = nearest_triangle_points(link, axes.triangles) {
+            let gap = (c - o).norm();
+            if gap > DEGENERATE_DISTANCE {
+                return with_radius(c, o, gap, (c - o) / gap, link.radius);
+            }
+        }
     }
     let depth = best_depth.max(0.0);
     let n = best_n;

@@ -19,7 +19,7 @@
 //! | [`Obstacle::contact`], [`Obstacle::distance`] | one link against one obstacle: the [`Proximity`], or its distance alone |
 //! | [`contact_capsule_point`], [`contact_capsule_ball`], [`contact_capsule_segment`], [`contact_capsule_capsule`], [`contact_capsule_polyline`] | closed-form capsule queries |
 //! | [`contact_capsule_cuboid`] | capsule against a box (GJK; separating axes when penetrating) |
-//! | [`closest_points_segment_point`], [`closest_points_segment_segment`], [`distance_segment_point`], [`distance_segment_segment`] | the underlying closed forms |
+//! | [`closest_points_segment_point`], [`closest_points_segment_segment`], [`distance_segment_point`], [`distance_segment_segment`], [`closest_point_triangle_point`], [`closest_points_segment_triangle`] | the underlying closed forms |
 //!
 //! Names follow parry: `distance_*` returns the distance alone, `contact_*` the signed
 //! distance with both witnesses and the normal ([`Proximity`]), `closest_points_*` the
@@ -57,6 +57,7 @@ mod proximity;
 mod scene;
 mod segment_point;
 mod segment_segment;
+mod segment_triangle;
 
 pub use capsule_convex::contact_capsule_cuboid;
 pub use capsule_primitive::{
@@ -73,3 +74,4 @@ pub use segment_point::{closest_points_segment_point, distance_segment_point};
 pub use segment_segment::{
     closest_points_segment_segment, distance_segment_segment, SegmentSegmentClosest,
 };
+pub use segment_triangle::{closest_point_triangle_point, closest_points_segment_triangle};

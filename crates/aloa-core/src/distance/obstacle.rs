@@ -5,7 +5,9 @@ use nalgebra::{Isometry3, Matrix3, Point3, Vector3};
 use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::shape::{Ball, Capsule as ParryCapsule, Cuboid, Segment, SupportMap};
 
-use super::capsule_convex::{box_features, contact_capsule_polytope, EdgeAxis, Plane, SatAxes};
+use super::capsule_convex::{
+    box_features, box_triangles, contact_capsule_polytope, EdgeAxis, Plane, SatAxes,
+};
 use super::capsule_primitive::{
     contact_capsule_ball, contact_capsule_capsule, contact_capsule_point, contact_capsule_polyline,
     contact_capsule_segment,
@@ -100,16 +102,28 @@ struct Polytope {
     local_edges: Vec<EdgeAxis>,
     world_planes: Vec<Plane>,
     world_edges: Vec<EdgeAxis>,
+    /// Boundary triangles, the exact fallback when GJK cannot certify a distance.
+    local_triangles: Vec<Triangle>,
+    world_triangles: Vec<Triangle>,
 }
 
+type Triangle = [Point3<f64>; 3];
+
 impl Polytope {
-    fn new(shape: PolytopeShape, planes: Vec<Plane>, edges: Vec<EdgeAxis>) -> Self {
+    fn new(
+        shape: PolytopeShape,
+        planes: Vec<Plane>,
+        edges: Vec<EdgeAxis>,
+        triangles: Vec<Triangle>,
+    ) -> Self {
         Self {
             shape,
             world_planes: planes.clone(),
             world_edges: edges.clone(),
+            world_triangles: triangles.clone(),
             local_planes: planes,
             local_edges: edges,
+            local_triangles: triangles,
         }
     }
 
@@ -120,12 +134,16 @@ impl Polytope {
         for (w, l) in self.world_edges.iter_mut().zip(&self.local_edges) {
             *w = l.transformed(pose);
         }
+        for (w, l) in self.world_triangles.iter_mut().zip(&self.local_triangles) {
+            *w = l.map(|p| pose * p);
+        }
     }
 
     fn axes(&self) -> SatAxes<'_> {
         SatAxes {
             planes: &self.world_planes,
             edges: &self.world_edges,
+            triangles: &self.world_triangles,
         }
     }
 }
@@ -200,10 +218,15 @@ fn hull_geometry(points: &[Point3<f64>]) -> Geometry {
         if let Some((vertices, triangles)) = solid_hull(points) {
             let (planes, edges) = polyhedron_features(&vertices, &triangles, &centroid(points));
             let cloud = PointCloud(vertices.iter().map(point_to_glam).collect());
+            let faces = triangles
+                .iter()
+                .map(|t| t.map(|i| vertices[i as usize]))
+                .collect();
             return Geometry::Polytope(Box::new(Polytope::new(
                 PolytopeShape::Cloud(cloud),
                 planes,
                 edges,
+                faces,
             )));
         }
     }
@@ -261,6 +284,10 @@ fn hull_geometry(points: &[Point3<f64>]) -> Geometry {
         PolytopeShape::Cloud(PointCloud(cloud)),
         planes,
         edges,
+        // A fan over the corners: the polygon's two faces are the same triangles.
+        (1..corners.len().saturating_sub(1))
+            .map(|i| [corners[0], corners[i], corners[i + 1]])
+            .collect(),
     )))
 }
 
@@ -569,6 +596,7 @@ impl Obstacle {
                         cuboid,
                         planes.to_vec(),
                         edges.to_vec(),
+                        box_triangles(half_extents).to_vec(),
                     ))),
                     (Point3::origin(), half_extents.norm()),
                 )
