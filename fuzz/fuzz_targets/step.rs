@@ -8,8 +8,7 @@
 
 use aloa_core::{
     Controller, ControllerSettings, Fallback, LinkGeometry, Obstacle, PcSettings, QpSettings,
-    QpSolverKind,
-    Robot, Scene, Scheme, SchemeSettings,
+    QpSolverKind, Robot, Scene, Scheme, SchemeSettings,
 };
 use aloa_fuzz::{check_step, or, seed_urdfs, F};
 use arbitrary::Arbitrary;
@@ -170,8 +169,8 @@ fn settings(s: &SettingsSpec) -> ControllerSettings {
         qp: QpSettings {
             pc: PcSettings {
                 tol: or(s.tol, p.tol),
-            // The cap bounds a step's work (twice it with the relaxed QP): 1000 keeps an
-            // unsolvable step of the plain eq.-19 iteration (polish off) to milliseconds.
+                // The cap bounds a step's work (twice it with the relaxed QP): 1000 keeps an
+                // unsolvable step of the plain eq.-19 iteration (polish off) to milliseconds.
                 max_iter: s.max_iter.map_or(p.max_iter, u32::from).min(1000),
                 polish: s.polish,
                 polish_every: s.polish_every.map_or(p.polish_every, u32::from),
@@ -204,7 +203,10 @@ fuzz_target!(|input: Input| {
         let radii: Vec<f64> = radii.iter().map(|r| r.get()).collect();
         links = links.clone().with_radii(&radii).unwrap_or(links);
     }
-    let valid = settings.validate().is_ok();
+    // Valid: in range, and (but for MAN, which has no bounds) a margin that leaves room in
+    // every joint.
+    let valid = settings.validate().is_ok()
+        && (settings.scheme == Scheme::Man || settings.coefficients.validate_for(robot).is_ok());
     let mut ctrl = match Controller::with_links(robot, &scene, links, settings) {
         Ok(c) => c,
         Err(e) => {

@@ -4,7 +4,9 @@
 //!
 //! The contracts, checked after every call:
 //! - a URDF either loads or is a `UrdfError`; a loaded robot has consistent limits and a
-//!   home inside them, and a controller built on it with default settings steps;
+//!   home inside them, and a controller built on it with default settings steps (with a
+//!   smaller margin where a joint's range is too narrow for the default, which the
+//!   controller must refuse by name);
 //! - `Controller::step` returns `Err` only for wrong sizes; its command is finite, and
 //!   under ALOA within `[ddq_min, ddq_max]` (and within the eq.-13 bounds when solved);
 //!   `InvalidInput` exactly when an input is not finite.
@@ -160,6 +162,21 @@ pub fn check_loaded_robot(robot: &Robot) {
     // The solver's cap is lowered so that loading dominates; `step` is fuzzed on its own.
     let mut settings = ControllerSettings::default();
     settings.qp.pc.max_iter = 500;
+    // A joint whose range is no wider than twice the default margin leaves eq. 13 no room:
+    // the controller must refuse the margin by name, and build with a smaller one.
+    let narrowest = (0..n)
+        .map(|i| lim.q_max[i] - lim.q_min[i])
+        .fold(f64::INFINITY, f64::min);
+    if narrowest <= 2.0 * settings.coefficients.margin {
+        match Controller::new(robot, &Scene::paper_point(), settings.clone()) {
+            Err(aloa_core::AloaError::InvalidSetting { name: "margin", .. }) => {}
+            other => panic!(
+                "margin {} in a range of {narrowest}: {other:?}",
+                settings.coefficients.margin
+            ),
+        }
+        settings.coefficients.margin = 0.25 * narrowest;
+    }
     for scene in [Scene::paper_point(), Scene::paper_window()] {
         let mut ctrl = Controller::new(robot, &scene, settings.clone())
             .expect("default settings build a controller for any loaded robot");
