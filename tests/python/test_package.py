@@ -22,6 +22,10 @@ def stub_names() -> dict[str, set[str]]:
             out[node.name] = {
                 n.name for n in node.body if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef))
             }
+            # A subclass declared in the stub has its base's members too.
+            for base in node.bases:
+                if isinstance(base, ast.Name) and base.id in out:
+                    out[node.name] |= out[base.id]
         elif isinstance(node, ast.FunctionDef):
             out[node.name] = set()
         elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
@@ -31,7 +35,7 @@ def stub_names() -> dict[str, set[str]]:
 
 def test_stub_and_extension_declare_the_same_api():
     declared = stub_names()
-    stub_only = {"Settings", "ChainJoint"}  # typing helpers, not runtime objects
+    stub_only = {"Settings", "SettingInfo", "ChainJoint"}  # typing helpers, not runtime objects
     public = {n for n in dir(_aloa) if not n.startswith("_")} | {"__version__"}
     assert public == set(declared) - stub_only - {
         n for n in declared if n[0] == "_" and n != "__version__"
@@ -40,7 +44,7 @@ def test_stub_and_extension_declare_the_same_api():
         if name in stub_only or not members:
             continue
         runtime = {m for m in dir(getattr(_aloa, name)) if not m.startswith("_")}
-        assert members - {"__init__", "__len__"} == runtime, name
+        assert members - {"__init__", "__new__", "__len__"} == runtime, name
 
 
 def test_public_names_are_reexported():

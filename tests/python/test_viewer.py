@@ -148,6 +148,10 @@ def test_export_refuses_what_it_cannot_write(tmp_path, fig3):
         viewer.export_html(42, tmp_path / "run.html")
     with pytest.raises(ValueError, match="port"):
         viewer.view(fig3, port=-1, block=False)
+    # Addresses no server can bind are refused at once (viser alone would try forever).
+    for host in ("256.1.1.1", "192.0.2.1", "no-such-host.invalid", ""):
+        with pytest.raises(ValueError, match=r"^host:"):
+            viewer.view(fig3, host=host, port=0, block=False)
     assert list(tmp_path.iterdir()) == []  # nothing half-written
     data = viewer.export_html(fig3, tmp_path / "run.viser")
     assert (tmp_path / "run.viser").stat().st_size > 1000 and data.endswith(".viser")
@@ -172,3 +176,44 @@ def test_distance_colours_run_from_red_to_green():
     assert red[0] > 0.8 and red[1] < 0.1
     assert mid[0] > 0.9 and mid[1] > 0.7  # yellow
     assert green[1] > 0.6 and green[0] < 0.2
+
+
+def test_a_run_gone_non_finite_is_drawn_and_said_not_raised(tmp_path, pa10):
+    """dt = 1e300 overflows the state: the figure and the export still come out, the arm
+    keeps its last finite pose, and the figure says what happened."""
+    # The paper's scheme overflows there (cbf's viable bounds keep even this state finite).
+    traj = aloa.simulate(
+        pa10, aloa.Scene.paper("window"), scheme="aloa", dt=1e300, duration=1e300
+    )
+    assert not np.isfinite(traj.q).all()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # matplotlib: axes collapse on inf
+        fig = aloa.plot.figure(traj)
+    assert "NaN/inf state in" in fig.get_suptitle()
+    viewer.export_html(traj, tmp_path / "inf.html")
+    with viewer.view(traj, port=0, block=False, verbose=False) as v:
+        v.show(len(traj) - 1)
+    with pytest.raises(ValueError, match=r"^traj: .* frames"):
+        aloa.plot.animate(traj, tmp_path / "inf.gif")
+
+
+def test_link_shapes_listed_by_the_robot_keep_their_world_placement():
+    """Shapes in the bindings' format (world frame) come out as a local shape and a pose
+    that put every point back where it was."""
+    rot = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    pose = np.eye(4)
+    pose[:3, :3], pose[:3, 3] = rot, [0.1, 0.2, 0.3]
+    world = np.array([[0.0, 0.0, 0.0], [0.1, 0.0, 0.0], [0.0, 0.1, 0.0], [0.0, 0.0, 0.1]])
+    world = world @ rot.T + pose[:3, 3]
+    hull = _geometry.placed_link({"kind": "hull", "pose": pose, "vertices": world}, 0)
+    np.testing.assert_allclose(_geometry.to_world(hull.pose, hull.shape["points"]), world)
+    box = {"kind": "box", "pose": pose, "half_extents": [0.1, 0.2, 0.3], "name": "hand"}
+    placed = _geometry.placed_link(box, 1)
+    assert placed.name == "hand" and placed.shape["kind"] == "box"
+    np.testing.assert_array_equal(placed.pose, pose)
+    a, b = np.array([0.0, 0.0, 0.0]), np.array([0.3, 0.4, 0.0])
+    cap = _geometry.placed_link({"kind": "capsule", "a": a, "b": b, "radius": 0.05}, 2)
+    ends = _geometry.to_world(cap.pose, [cap.shape["a"], cap.shape["b"]])
+    np.testing.assert_allclose(ends, [a, b], atol=1e-15)
+    assert cap.shape["radius"] == 0.05 and cap.name == "link 3"
+    assert _geometry.placed_link({"kind": "unknown"}, 3) is None

@@ -12,11 +12,13 @@
 //! while one step is slow (the Python bindings, which answer Ctrl-C from another thread)
 //! drives a [`Simulation`] itself, one [`Simulation::step`] at a time.
 
-use crate::controller::{Controller, StepOutput, StepStatus};
+use crate::controller::{Controller, ControllerSettings, StepOutput, StepStatus};
+use crate::distance::{ObstacleTrajectory, Scene};
 use crate::error::AloaError;
 use crate::memory::{bytes_of, try_with_capacity, OutOfMemory};
 use crate::path::Path;
-use nalgebra::{Point3, Vector3};
+use crate::robot::JointLimits;
+use nalgebra::{Isometry3, Point3, Vector3};
 use std::ops::ControlFlow;
 use std::time::Instant;
 
@@ -47,6 +49,11 @@ pub struct SimOptions {
     /// [`Trajectory::record_bytes`]). A longer run is refused before it starts with
     /// [`AloaError::RecordTooLarge`]. Default [`DEFAULT_MAX_RECORD_BYTES`].
     pub max_record_bytes: usize,
+    /// Obstacles that move: `(index in the scene, trajectory from its pose at the start)`.
+    /// Before every step the obstacle is moved and told how it moves
+    /// ([`Scene::set_pose`](crate::Scene::set_pose), [`Scene::set_motion`](crate::Scene::set_motion)),
+    /// so that a scheme that anticipates motion (`cbf`) sees its `v_O`, `a_O`. Default: none.
+    pub obstacle_trajectories: Vec<(usize, ObstacleTrajectory)>,
 }
 
 impl Default for SimOptions {
@@ -57,14 +64,20 @@ impl Default for SimOptions {
             q0: None,
             dq0: None,
             max_record_bytes: DEFAULT_MAX_RECORD_BYTES,
+            obstacle_trajectories: Vec::new(),
         }
     }
 }
 
-/// Every step of a run, in step order. Joint arrays are row-major: step `k`, joint `i` at
-/// `k * dof + i`.
+/// Every step of a run, in step order, and what the run was run with. Joint arrays are
+/// row-major: step `k`, joint `i` at `k * dof + i`.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Trajectory {
+    /// The controller's settings (its `d_inner` is [`summary`](Self::summary)'s collision
+    /// threshold).
+    pub settings: ControllerSettings,
+    /// The robot's joint limits ([`summary`](Self::summary) checks q, dq, ddq against them).
+    pub limits: JointLimits,
     pub dof: usize,
     pub dt: f64,
     pub t: Vec<f64>,
@@ -79,6 +92,9 @@ pub struct Trajectory {
     pub iterations: Vec<u32>,
     pub residual: Vec<f64>,
     pub active_pairs: Vec<u32>,
+    /// Pose of every obstacle at every step, `[x, y, z, qx, qy, qz, qw]` (step `k`, obstacle
+    /// `i` at `k * n_obstacles + i`) — recorded only when some obstacle moves, else empty.
+    pub obstacle_poses: Vec<[f64; 7]>,
     /// Wall-clock time of the run (s).
     pub wall_time: f64,
     /// `true` if the progress callback stopped the run before its end.
@@ -120,7 +136,7 @@ pub struct Summary {
     pub iterations_p99: u32,
     pub iterations_max: u32,
     /// Steps per status, in the order of [`StepStatus::ALL`].
-    pub status_counts: [(StepStatus, usize); 6],
+    pub status_counts: [(StepStatus, usize); StepStatus::ALL.len()],
     /// Steps that recorded a NaN or infinite value (q, dq, ddq, tip, reference, tip error,
     /// or distance; a distance of +∞ only means "no obstacle"). A NaN makes the maximum or
     /// minimum it enters NaN, and any such step makes
@@ -196,6 +212,8 @@ pub struct Simulation<'a> {
     dt: f64,
     steps: usize,
     next: usize,
+    /// Moving obstacles and each one's pose at the start, which its trajectory starts from.
+    moving: Vec<(usize, ObstacleTrajectory, Isometry3<f64>)>,
 }
 
 /// One recorded step of a [`Simulation`]: the state it started from and what it did.
@@ -208,14 +226,19 @@ pub struct StepRecord<'a> {
     pub tip: [f64; 3],
     pub reference: [f64; 3],
     pub output: StepOutput,
+    /// The scene as the step saw it; its poses are recorded when some obstacle moves.
+    pub scene: &'a Scene,
+    pub obstacles_move: bool,
 }
 
 impl<'a> Simulation<'a> {
     /// A run of `controller` along `path` with `options`, before its first step.
     ///
     /// # Errors
-    /// `dt` not in `(0, MAX_DT]`, a duration that is negative, not finite, or more than
-    /// [`MAX_STEPS`] steps long, wrong-length or non-finite `q0`/`dq0`.
+    /// `dt` not in `(0, MAX_DT]` (or one the controller's scheme cannot plan with), a
+    /// duration that is negative, not finite, or more than [`MAX_STEPS`] steps long,
+    /// wrong-length or non-finite `q0`/`dq0`, a moving obstacle that is not in the scene or
+    /// whose trajectory is invalid.
     pub fn new(
         controller: &'a mut Controller,
         path: &'a dyn Path,
@@ -243,6 +266,21 @@ impl<'a> Simulation<'a> {
                 reason: format!("{steps:e} steps of dt = {dt} s is more than {MAX_STEPS:e}"),
             });
         }
+        // The cbf scheme plans over the control period: it is this run's dt.
+        controller.set_dt(dt)?;
+        let n_obstacles = controller.scene().len();
+        let mut moving = Vec::with_capacity(options.obstacle_trajectories.len());
+        for &(i, traj) in &options.obstacle_trajectories {
+            if i >= n_obstacles {
+                return Err(AloaError::IndexOutOfRange {
+                    what: "moving obstacle",
+                    index: i,
+                    len: n_obstacles,
+                });
+            }
+            traj.validate()?;
+            moving.push((i, traj, *controller.scene().obstacles()[i].pose()));
+        }
         let home = controller.robot().home().as_slice().to_vec();
         let q = init(options.q0.as_deref(), &home, n, "q0")?;
         let dq = init(options.dq0.as_deref(), &vec![0.0; n], n, "dq0")?;
@@ -256,6 +294,7 @@ impl<'a> Simulation<'a> {
             dt,
             steps: steps as usize,
             next: 0,
+            moving,
         })
     }
 
@@ -279,6 +318,16 @@ impl<'a> Simulation<'a> {
         self.dt
     }
 
+    /// The controller being run.
+    pub fn controller(&self) -> &Controller {
+        self.controller
+    }
+
+    /// `true` if some obstacle moves along a trajectory.
+    pub fn obstacles_move(&self) -> bool {
+        !self.moving.is_empty()
+    }
+
     /// Solves the next step and returns its record; `None` once every step is done.
     ///
     /// # Errors
@@ -294,6 +343,12 @@ impl<'a> Simulation<'a> {
             integrate(&mut self.q, &mut self.dq, self.controller.ddq(), self.dt);
         }
         let t = k as f64 * self.dt;
+        for (i, traj, start) in &self.moving {
+            let (pose, motion) = traj.at(start, t);
+            let scene = self.controller.scene_mut();
+            scene.set_pose(*i, pose)?;
+            scene.set_motion(*i, motion)?;
+        }
         let reference = self.path.evaluate(t, &self.start);
         let output = self.controller.step(
             &self.q,
@@ -312,6 +367,8 @@ impl<'a> Simulation<'a> {
             tip: [tip.x, tip.y, tip.z],
             reference: reference.r.into(),
             output,
+            scene: self.controller.scene(),
+            obstacles_move: !self.moving.is_empty(),
         }))
     }
 }
@@ -345,13 +402,15 @@ fn init(
 }
 
 impl Trajectory {
-    /// Bytes the record of `rows` steps of a `dof`-joint arm takes.
-    pub fn record_bytes(rows: usize, dof: usize) -> u128 {
+    /// Bytes the record of `rows` steps of a `dof`-joint arm takes, with the poses of
+    /// `moving_scene` obstacles per step (0 when none moves).
+    pub fn record_bytes(rows: usize, dof: usize, moving_scene: usize) -> u128 {
         let (rows, dof) = (rows as u128, dof as u128);
         let per_row = bytes_of::<f64>(3 * dof + 4)
             + bytes_of::<[f64; 3]>(2)
             + bytes_of::<StepStatus>(1)
-            + bytes_of::<u32>(2);
+            + bytes_of::<u32>(2)
+            + bytes_of::<[f64; 7]>(moving_scene as u128);
         rows.saturating_mul(per_row)
     }
 
@@ -361,11 +420,21 @@ impl Trajectory {
     /// [`AloaError::RecordTooLarge`] beyond `max_bytes`; [`AloaError::OutOfMemory`] if the
     /// allocator refuses a buffer.
     pub fn for_run(run: &Simulation<'_>, max_bytes: usize) -> Result<Self, AloaError> {
-        Self::with_capacity(run.dof(), run.dt(), run.rows(), max_bytes)
+        let controller = run.controller();
+        let moving_scene = if run.obstacles_move() {
+            controller.scene().len()
+        } else {
+            0
+        };
+        let mut tr = Self::with_capacity(run.dof(), run.dt(), run.rows(), moving_scene, max_bytes)?;
+        tr.settings = controller.settings().clone();
+        tr.limits = controller.robot().limits().clone();
+        Ok(tr)
     }
 
-    /// An empty record for `rows` steps of a `dof`-joint arm at period `dt`, allocated up
-    /// front if it fits in `max_bytes`.
+    /// An empty record for `rows` steps of a `dof`-joint arm at period `dt` (with room for
+    /// the poses of `moving_scene` obstacles per step), allocated up front if it fits in
+    /// `max_bytes`. Its settings and limits are the defaults until set.
     ///
     /// # Errors
     /// As [`for_run`](Self::for_run).
@@ -373,9 +442,10 @@ impl Trajectory {
         dof: usize,
         dt: f64,
         rows: usize,
+        moving_scene: usize,
         max_bytes: usize,
     ) -> Result<Self, AloaError> {
-        let bytes = Self::record_bytes(rows, dof);
+        let bytes = Self::record_bytes(rows, dof, moving_scene);
         if bytes > max_bytes as u128 {
             return Err(AloaError::RecordTooLarge {
                 steps: rows,
@@ -389,6 +459,8 @@ impl Trajectory {
         };
         const WHAT: &str = "trajectory record";
         Ok(Self {
+            settings: ControllerSettings::default(),
+            limits: JointLimits::default(),
             dof,
             dt,
             t: try_with_capacity(rows, WHAT)?,
@@ -403,6 +475,7 @@ impl Trajectory {
             iterations: try_with_capacity(rows, WHAT)?,
             residual: try_with_capacity(rows, WHAT)?,
             active_pairs: try_with_capacity(rows, WHAT)?,
+            obstacle_poses: try_with_capacity(rows.saturating_mul(moving_scene), WHAT)?,
             wall_time: 0.0,
             interrupted: false,
         })
@@ -423,6 +496,13 @@ impl Trajectory {
         self.iterations.push(out.iterations);
         self.residual.push(out.residual);
         self.active_pairs.push(out.active_pairs as u32);
+        if step.obstacles_move {
+            for o in step.scene.obstacles() {
+                let (p, r) = (o.pose().translation.vector, o.pose().rotation.coords);
+                self.obstacle_poses
+                    .push([p.x, p.y, p.z, r.x, r.y, r.z, r.w]);
+            }
+        }
     }
 
     /// Number of recorded steps.
@@ -438,8 +518,15 @@ impl Trajectory {
         &self.q[k * self.dof..(k + 1) * self.dof]
     }
 
-    /// Summarises the run against the robot's limits and the collision threshold `d_inner`.
-    pub fn summary(&self, limits: &crate::robot::JointLimits, d_inner: f64) -> Summary {
+    /// Summarises the run against its robot's joint limits and its settings' `d_inner`
+    /// (closer counts as a collision).
+    pub fn summary(&self) -> Summary {
+        self.summary_with(self.settings.coefficients.d_inner)
+    }
+
+    /// [`summary`](Self::summary) with another collision threshold `d_inner` (m).
+    pub fn summary_with(&self, d_inner: f64) -> Summary {
+        let limits = &self.limits;
         let n = self.dof;
         let rows = self.len();
         // `f64::max` drops a NaN; a summary must not.

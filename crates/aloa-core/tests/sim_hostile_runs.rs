@@ -29,7 +29,7 @@ fn pa10_window() -> (Robot, Controller) {
 
 #[test]
 fn a_record_beyond_the_budget_is_refused_before_the_first_step() {
-    let (robot, mut ctrl) = pa10_window();
+    let (_robot, mut ctrl) = pa10_window();
     let path = PlanarCurve::circle();
     let n = robot.dof();
     for (duration, dt, budget) in [
@@ -52,7 +52,7 @@ fn a_record_beyond_the_budget_is_refused_before_the_first_step() {
                 budget: b,
             }) => {
                 assert_eq!((steps, dof, b), (rows, n, budget));
-                assert_eq!(bytes, Trajectory::record_bytes(rows, n));
+                assert_eq!(bytes, Trajectory::record_bytes(rows, n, 0));
                 assert!(bytes > budget as u128);
             }
             other => panic!("{duration} s at {dt}: expected RecordTooLarge, got {other:?}"),
@@ -63,7 +63,7 @@ fn a_record_beyond_the_budget_is_refused_before_the_first_step() {
     let options = SimOptions {
         duration: Some(0.1),
         dt: 0.01,
-        max_record_bytes: Trajectory::record_bytes(rows, n) as usize,
+        max_record_bytes: Trajectory::record_bytes(rows, n, 0) as usize,
         ..SimOptions::default()
     };
     let traj = simulate(&mut ctrl, &path, &options, None).unwrap();
@@ -82,9 +82,9 @@ fn record_bytes_is_the_size_of_the_buffers() {
     let (rows, n) = (traj.len(), traj.dof);
     let f = std::mem::size_of::<f64>();
     let by_hand = rows * (f * (1 + 3 * n + 3 + 3 + 1 + 1 + 1) + 1 + 4 + 4);
-    assert_eq!(Trajectory::record_bytes(rows, n), by_hand as u128);
+    assert_eq!(Trajectory::record_bytes(rows, n, 0), by_hand as u128);
     // A 2000-joint arm for 1e8 steps does not overflow the count.
-    assert!(Trajectory::record_bytes(100_000_001, 2000) > 4.8e12 as u128);
+    assert!(Trajectory::record_bytes(100_000_001, 2000, 0) > 4.8e12 as u128);
 }
 
 #[test]
@@ -145,7 +145,7 @@ impl Path for BrokenPath {
 
 #[test]
 fn a_summary_over_non_finite_steps_says_so() {
-    let (robot, mut ctrl) = pa10_window();
+    let (_robot, mut ctrl) = pa10_window();
     for t_bad in [0.0, 0.05, 0.19] {
         let options = SimOptions {
             duration: Some(0.2),
@@ -154,7 +154,7 @@ fn a_summary_over_non_finite_steps_says_so() {
         };
         let traj = simulate(&mut ctrl, &BrokenPath { t_bad }, &options, None).unwrap();
         let bad = traj.t.iter().filter(|&&t| t >= t_bad - 1e-12).count();
-        let s = traj.summary(robot.limits(), 0.05);
+        let s = traj.summary_with(0.05);
         assert!(
             s.max_error.is_nan(),
             "t_bad {t_bad}: max_error {}",
@@ -174,14 +174,14 @@ fn a_summary_over_non_finite_steps_says_so() {
 
 #[test]
 fn non_finite_values_in_any_field_reach_the_summary() {
-    let (robot, mut ctrl) = pa10_window();
+    let (_robot, mut ctrl) = pa10_window();
     let options = SimOptions {
         duration: Some(0.1),
         dt: 0.01,
         ..SimOptions::default()
     };
     let clean = simulate(&mut ctrl, &PlanarCurve::circle(), &options, None).unwrap();
-    let s = clean.summary(robot.limits(), 0.05);
+    let s = clean.summary_with(0.05);
     assert_eq!(s.non_finite_steps, 0);
     assert!(s.limits_respected() && s.max_error.is_finite());
     type Edit = fn(&mut Trajectory, usize, f64);
@@ -202,7 +202,7 @@ fn non_finite_values_in_any_field_reach_the_summary() {
             for k in [0, 4, clean.len() - 1] {
                 let mut t = clean.clone();
                 edit(&mut t, k, value);
-                let s = t.summary(robot.limits(), 0.05);
+                let s = t.summary_with(0.05);
                 assert_eq!(s.non_finite_steps, 1, "{name} = {value} at step {k}");
                 assert!(!s.limits_respected(), "{name} = {value} at step {k}");
                 if value.is_nan() && name == "error" {

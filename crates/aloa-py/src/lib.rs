@@ -5,17 +5,20 @@
 //! | Python | core |
 //! |---|---|
 //! | `Robot` | [`aloa_core::Robot`] (+ the kinematics queries at a state) |
-//! | `Obstacle`, `Scene`, `Pair` | [`aloa_core::Obstacle`], [`aloa_core::Scene`], [`aloa_core::Pair`] |
+//! | `Obstacle` (one subclass per kind: `Point`, `Segment`, `Window`, `Sphere`, `Box`, `Capsule`, `ConvexHull`), `Scene`, `Pair` | [`aloa_core::Obstacle`], [`aloa_core::Scene`], [`aloa_core::Pair`] |
 //! | `Controller`, `StepOutput` | [`aloa_core::Controller`], [`aloa_core::StepOutput`] |
 //! | `solve_qp`, `QpResult` | [`aloa_core::QpProblem`] solved by [`aloa_core::PcSolver`] / [`aloa_core::ClarabelOracle`] |
 //! | `QpSolver` | [`aloa_core::QpSolver`] with its [`aloa_core::QpProblem`] (warm-started solves) |
 //! | `Path` | [`aloa_core::PlanarCurve`], [`aloa_core::WaypointPath`] |
 //! | `simulate`, `Trajectory` | [`aloa_core::simulate`], [`aloa_core::Trajectory`], [`aloa_core::Summary`] |
 //! | `Scenario`, `scenario` | [`aloa_core::Scenario`], [`aloa_core::scenario`] |
+//! | `run_campaign` | [`aloa_core::Campaign`] and its [`aloa_core::CampaignTable`] |
 //!
+//! Classes and exceptions all report the module `aloa`, where users import them from.
 //! numpy float64 arrays in and out ([`convert`]); errors mapped in one place ([`errors`]);
 //! no Rust panic reaches Python (every core call runs under [`errors::guard`]).
 
+mod campaign;
 mod controller;
 mod convert;
 mod errors;
@@ -25,6 +28,7 @@ mod robot;
 mod run;
 mod scenario;
 mod scene;
+mod settings;
 mod sim;
 
 use pyo3::prelude::*;
@@ -42,8 +46,16 @@ fn _aloa(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("UrdfWarning", py.get_type::<errors::UrdfWarning>())?;
     m.add_class::<robot::PyRobot>()?;
     m.add_class::<scene::PyObstacle>()?;
+    m.add_class::<scene::PyPoint>()?;
+    m.add_class::<scene::PySegment>()?;
+    m.add_class::<scene::PyWindow>()?;
+    m.add_class::<scene::PySphere>()?;
+    m.add_class::<scene::PyBox>()?;
+    m.add_class::<scene::PyCapsule>()?;
+    m.add_class::<scene::PyConvexHull>()?;
     m.add_class::<scene::PyScene>()?;
     m.add_class::<scene::PyPair>()?;
+    m.add_class::<scene::PyObstacleTrajectory>()?;
     m.add_class::<controller::PyController>()?;
     m.add_class::<controller::PyStepOutput>()?;
     m.add_class::<qp::PyQpResult>()?;
@@ -53,9 +65,11 @@ fn _aloa(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<scenario::PyScenario>()?;
     m.add_function(wrap_pyfunction!(qp::solve_qp, m)?)?;
     m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(campaign::run_campaign, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::scenario, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::scenarios, m)?)?;
-    m.add("SETTING_NAMES", controller::SETTING_NAMES.to_vec())?;
+    m.add("SETTINGS", settings::table(py)?)?;
+    m.add("SETTING_NAMES", settings::keyword_list())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -108,7 +108,7 @@ impl Run {
         let finish = |mut traj: Trajectory, interrupted: bool| {
             traj.wall_time = wall_time;
             traj.interrupted = interrupted && traj.len() < rows;
-            PyTrajectory::new(traj, robot, scene, path, settings)
+            PyTrajectory::new(traj, robot, scene, path)
         };
         match (outcome, taken) {
             (Outcome::Finished(Ok(Ok(()))), Some(traj)) => {

@@ -4,9 +4,9 @@
 use crate::convert::{array1, array2, matrix, point3, points, scalar, vector3};
 use crate::errors::{from_core, from_scene, guard, value_error};
 use crate::robot::PyRobot;
-use aloa_core::distance::{DistanceData, Obstacle, ObstacleShape, Pair, Scene};
-use aloa_core::placed;
-use nalgebra::{Isometry3, Matrix3, Matrix4, Rotation3, Translation3, UnitQuaternion};
+use aloa_core::distance::{DistanceData, Obstacle, ObstacleShape, ObstacleTrajectory, Pair, Scene};
+use aloa_core::{placed, PaperObstacle};
+use nalgebra::{Isometry3, Matrix3, Matrix4, Rotation3, Translation3, UnitQuaternion, Vector3};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -54,92 +54,264 @@ pub fn pose_matrix<'py>(py: Python<'py>, pose: &Isometry3<f64>) -> Bound<'py, Py
     array2(py, 4, 4, |i, j| m[(i, j)])
 }
 
-/// One obstacle: a shape in its own frame and the frame's pose in the world.
-#[pyclass(name = "Obstacle", module = "aloa._aloa", frozen)]
+/// One obstacle: a shape in its own frame and the frame's pose in the world. Every
+/// obstacle is an instance of its kind's subclass (`Sphere`, `Box`, ...), however it was
+/// made, so `isinstance(o, aloa.Sphere)` tells its kind.
+#[pyclass(name = "Obstacle", module = "aloa", frozen, subclass)]
 #[derive(Clone)]
 pub struct PyObstacle {
     pub inner: Obstacle,
 }
 
-fn wrap(o: Result<Obstacle, aloa_core::SceneError>) -> PyResult<PyObstacle> {
-    o.map(|inner| PyObstacle { inner }).map_err(from_scene)
+/// `inner` as a Python object of its kind's class.
+pub fn new_obstacle(py: Python<'_>, inner: Obstacle) -> PyResult<Bound<'_, PyObstacle>> {
+    let kind = shape_kind(inner.shape());
+    let base = PyClassInitializer::from(PyObstacle { inner });
+    Ok(match kind {
+        "point" => Bound::new(py, base.add_subclass(PyPoint))?.into_super(),
+        "segment" => Bound::new(py, base.add_subclass(PySegment))?.into_super(),
+        "window" => Bound::new(py, base.add_subclass(PyWindow))?.into_super(),
+        "sphere" => Bound::new(py, base.add_subclass(PySphere))?.into_super(),
+        "box" => Bound::new(py, base.add_subclass(PyBox))?.into_super(),
+        "capsule" => Bound::new(py, base.add_subclass(PyCapsule))?.into_super(),
+        _ => Bound::new(py, base.add_subclass(PyConvexHull))?.into_super(),
+    })
 }
+
+/// `Sphere(origin=[x, y, z])`: the kind's class and where its frame is.
+fn obstacle_repr(o: &Obstacle) -> String {
+    let t = o.pose().translation.vector;
+    let class = match o.shape() {
+        ObstacleShape::Point(_) => "Point",
+        ObstacleShape::Segment { .. } => "Segment",
+        ObstacleShape::Window { .. } => "Window",
+        ObstacleShape::Sphere { .. } => "Sphere",
+        ObstacleShape::Box { .. } => "Box",
+        ObstacleShape::Capsule { .. } => "Capsule",
+        ObstacleShape::ConvexHull { .. } => "ConvexHull",
+    };
+    format!("{class}(origin=[{:.4}, {:.4}, {:.4}])", t.x, t.y, t.z)
+}
+
+/// The Python name of an obstacle's kind.
+fn shape_kind(shape: &ObstacleShape) -> &'static str {
+    match shape {
+        ObstacleShape::Point(_) => "point",
+        ObstacleShape::Segment { .. } => "segment",
+        ObstacleShape::Window { .. } => "window",
+        ObstacleShape::Sphere { .. } => "sphere",
+        ObstacleShape::Box { .. } => "box",
+        ObstacleShape::Capsule { .. } => "capsule",
+        ObstacleShape::ConvexHull { .. } => "convex_hull",
+    }
+}
+
+fn made(o: Result<Obstacle, aloa_core::SceneError>) -> PyResult<Obstacle> {
+    o.map_err(from_scene)
+}
+
+fn make_point(p: &Bound<'_, PyAny>) -> PyResult<Obstacle> {
+    let p = point3(p, "p")?;
+    guard(|| made(Obstacle::point(p)))
+}
+
+fn make_segment(a: &Bound<'_, PyAny>, b: &Bound<'_, PyAny>) -> PyResult<Obstacle> {
+    let (a, b) = (point3(a, "a")?, point3(b, "b")?);
+    guard(|| made(Obstacle::segment(a, b)))
+}
+
+fn make_window(vertices: &Bound<'_, PyAny>) -> PyResult<Obstacle> {
+    let v = points(vertices, "vertices")?;
+    guard(|| made(Obstacle::window(v)))
+}
+
+fn make_sphere(center: &Bound<'_, PyAny>, radius: &Bound<'_, PyAny>) -> PyResult<Obstacle> {
+    let (c, r) = (point3(center, "center")?, scalar(radius, "radius")?);
+    guard(|| made(Obstacle::sphere(c, r)))
+}
+
+fn make_box(
+    center: &Bound<'_, PyAny>,
+    half_extents: &Bound<'_, PyAny>,
+    rotation: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Obstacle> {
+    let c = point3(center, "center")?;
+    let h = vector3(half_extents, "half_extents")?;
+    let rot = match rotation {
+        Some(r) if !r.is_none() => self::rotation(r, "rotation")?,
+        _ => UnitQuaternion::identity(),
+    };
+    let pose = Isometry3::from_parts(Translation3::from(c.coords), rot);
+    guard(|| made(Obstacle::cuboid(pose, h)))
+}
+
+fn make_capsule(
+    a: &Bound<'_, PyAny>,
+    b: &Bound<'_, PyAny>,
+    radius: &Bound<'_, PyAny>,
+) -> PyResult<Obstacle> {
+    let (a, b, r) = (point3(a, "a")?, point3(b, "b")?, scalar(radius, "radius")?);
+    guard(|| made(Obstacle::capsule(a, b, r)))
+}
+
+fn make_convex_hull(points: &Bound<'_, PyAny>) -> PyResult<Obstacle> {
+    let p = self::points(points, "points")?;
+    guard(|| made(Obstacle::convex_hull(p)))
+}
+
+/// One subclass of `Obstacle` per kind, constructed like the static method of that kind.
+macro_rules! obstacle_kind {
+    ($(#[$doc:meta])* $ty:ident = $name:literal, $make:ident ($($arg:ident: $t:ty),*) $(, $sig:tt)?) => {
+        $(#[$doc])*
+        #[pyclass(name = $name, module = "aloa", extends = PyObstacle, frozen)]
+        pub struct $ty;
+
+        #[pymethods]
+        impl $ty {
+            #[new]
+            $(#[pyo3(signature = $sig)])?
+            fn new($($arg: $t),*) -> PyResult<PyClassInitializer<Self>> {
+                let inner = $make($($arg),*)?;
+                Ok(PyClassInitializer::from(PyObstacle { inner }).add_subclass($ty))
+            }
+        }
+    };
+}
+
+obstacle_kind!(
+    /// A point obstacle at `p`.
+    PyPoint = "Point", make_point(p: &Bound<'_, PyAny>)
+);
+obstacle_kind!(
+    /// A segment `a`–`b` of zero thickness.
+    PySegment = "Segment", make_segment(a: &Bound<'_, PyAny>, b: &Bound<'_, PyAny>)
+);
+obstacle_kind!(
+    /// A closed frame through `vertices` (`(k, 3)`, in order): its edges are the obstacle.
+    PyWindow = "Window", make_window(vertices: &Bound<'_, PyAny>)
+);
+obstacle_kind!(
+    /// A ball of `radius` around `center`.
+    PySphere = "Sphere", make_sphere(center: &Bound<'_, PyAny>, radius: &Bound<'_, PyAny>)
+);
+obstacle_kind!(
+    /// A box of `half_extents` centred at `center`, optionally turned by a 3×3 `rotation`.
+    PyBox = "Box",
+    make_box(
+        center: &Bound<'_, PyAny>,
+        half_extents: &Bound<'_, PyAny>,
+        rotation: Option<&Bound<'_, PyAny>>
+    ),
+    (center, half_extents, rotation=None)
+);
+obstacle_kind!(
+    /// All points within `radius` of the segment `a`–`b`.
+    PyCapsule = "Capsule",
+    make_capsule(a: &Bound<'_, PyAny>, b: &Bound<'_, PyAny>, radius: &Bound<'_, PyAny>)
+);
+obstacle_kind!(
+    /// The convex hull of `points` (`(k, 3)`).
+    PyConvexHull = "ConvexHull", make_convex_hull(points: &Bound<'_, PyAny>)
+);
 
 #[pymethods]
 impl PyObstacle {
-    /// A point obstacle.
+    /// A point obstacle (a `Point`).
     #[staticmethod]
-    fn point(p: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let p = point3(p, "p")?;
-        guard(|| wrap(Obstacle::point(p)))
+    fn point<'py>(py: Python<'py>, p: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyObstacle>> {
+        new_obstacle(py, make_point(p)?)
     }
-    /// A segment `a`–`b` of zero thickness.
+    /// A segment `a`–`b` of zero thickness (a `Segment`).
     #[staticmethod]
-    fn segment(a: &Bound<'_, PyAny>, b: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let (a, b) = (point3(a, "a")?, point3(b, "b")?);
-        guard(|| wrap(Obstacle::segment(a, b)))
+    fn segment<'py>(
+        py: Python<'py>,
+        a: &Bound<'py, PyAny>,
+        b: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyObstacle>> {
+        new_obstacle(py, make_segment(a, b)?)
     }
-    /// A closed frame through `vertices` (`(k, 3)`, in order): its edges are the obstacle.
+    /// A closed frame through `vertices` (`(k, 3)`, in order): its edges are the obstacle
+    /// (a `Window`).
     #[staticmethod]
-    fn window(vertices: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let v = points(vertices, "vertices")?;
-        guard(|| wrap(Obstacle::window(v)))
+    fn window<'py>(
+        py: Python<'py>,
+        vertices: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyObstacle>> {
+        new_obstacle(py, make_window(vertices)?)
     }
-    /// A ball.
+    /// A ball (a `Sphere`).
     #[staticmethod]
-    fn sphere(center: &Bound<'_, PyAny>, radius: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let (c, r) = (point3(center, "center")?, scalar(radius, "radius")?);
-        guard(|| wrap(Obstacle::sphere(c, r)))
+    fn sphere<'py>(
+        py: Python<'py>,
+        center: &Bound<'py, PyAny>,
+        radius: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyObstacle>> {
+        new_obstacle(py, make_sphere(center, radius)?)
     }
-    /// A box of `half_extents` centred at `center`, optionally turned by a 3×3 `rotation`.
+    /// A box of `half_extents` centred at `center`, optionally turned by a 3×3 `rotation`
+    /// (a `Box`).
     #[staticmethod]
     #[pyo3(name = "box", signature = (center, half_extents, rotation=None))]
-    fn cuboid(
-        center: &Bound<'_, PyAny>,
-        half_extents: &Bound<'_, PyAny>,
-        rotation: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<Self> {
-        let c = point3(center, "center")?;
-        let h = vector3(half_extents, "half_extents")?;
-        let rot = match rotation {
-            Some(r) => self::rotation(r, "rotation")?,
-            None => UnitQuaternion::identity(),
-        };
-        let pose = Isometry3::from_parts(Translation3::from(c.coords), rot);
-        guard(|| wrap(Obstacle::cuboid(pose, h)))
+    fn cuboid<'py>(
+        py: Python<'py>,
+        center: &Bound<'py, PyAny>,
+        half_extents: &Bound<'py, PyAny>,
+        rotation: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyObstacle>> {
+        new_obstacle(py, make_box(center, half_extents, rotation)?)
     }
-    /// All points within `radius` of the segment `a`–`b`.
+    /// All points within `radius` of the segment `a`–`b` (a `Capsule`).
     #[staticmethod]
-    fn capsule(
-        a: &Bound<'_, PyAny>,
-        b: &Bound<'_, PyAny>,
-        radius: &Bound<'_, PyAny>,
-    ) -> PyResult<Self> {
-        let (a, b, r) = (point3(a, "a")?, point3(b, "b")?, scalar(radius, "radius")?);
-        guard(|| wrap(Obstacle::capsule(a, b, r)))
+    fn capsule<'py>(
+        py: Python<'py>,
+        a: &Bound<'py, PyAny>,
+        b: &Bound<'py, PyAny>,
+        radius: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyObstacle>> {
+        new_obstacle(py, make_capsule(a, b, radius)?)
     }
-    /// The convex hull of `points` (`(k, 3)`).
+    /// The convex hull of `points` (`(k, 3)`; a `ConvexHull`).
     #[staticmethod]
-    fn convex_hull(points: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let p = self::points(points, "points")?;
-        guard(|| wrap(Obstacle::convex_hull(p)))
+    fn convex_hull<'py>(
+        py: Python<'py>,
+        points: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyObstacle>> {
+        new_obstacle(py, make_convex_hull(points)?)
     }
 
     /// `"point"`, `"segment"`, `"window"`, `"sphere"`, `"box"`, `"capsule"` or `"convex_hull"`.
     #[getter]
     fn kind(&self) -> &'static str {
-        match self.inner.shape() {
-            ObstacleShape::Point(_) => "point",
-            ObstacleShape::Segment { .. } => "segment",
-            ObstacleShape::Window { .. } => "window",
-            ObstacleShape::Sphere { .. } => "sphere",
-            ObstacleShape::Box { .. } => "box",
-            ObstacleShape::Capsule { .. } => "capsule",
-            ObstacleShape::ConvexHull { .. } => "convex_hull",
-        }
+        shape_kind(self.inner.shape())
     }
 
     /// Pose of the obstacle's frame in the world, a 4×4 homogeneous transform.
+    /// `(linear, angular)` velocity of the obstacle's frame now (zeros unless set).
+    #[getter]
+    fn velocity<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>) {
+        let m = self.inner.motion();
+        (
+            array1(py, m.linear_velocity.as_slice()),
+            array1(py, m.angular_velocity.as_slice()),
+        )
+    }
+
+    /// `(linear, angular)` acceleration of the obstacle's frame now (zeros unless set).
+    #[getter]
+    fn acceleration<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>) {
+        let m = self.inner.motion();
+        (
+            array1(py, m.linear_acceleration.as_slice()),
+            array1(py, m.angular_acceleration.as_slice()),
+        )
+    }
+
     #[getter]
     fn pose<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         pose_matrix(py, self.inner.pose())
@@ -173,30 +345,30 @@ impl PyObstacle {
     }
 
     fn __repr__(&self) -> String {
-        let t = self.inner.pose().translation.vector;
-        format!(
-            "Obstacle(kind={:?}, origin=[{:.4}, {:.4}, {:.4}])",
-            self.kind(),
-            t.x,
-            t.y,
-            t.z
-        )
+        obstacle_repr(&self.inner)
     }
 }
 
 /// One link–obstacle pair: signed distance, critical point `C` on the link, closest
 /// obstacle point `O`, unit normal from `O` to `C`.
-#[pyclass(name = "Pair", module = "aloa._aloa", frozen)]
+#[pyclass(name = "Pair", module = "aloa", frozen)]
 pub struct PyPair {
     inner: Pair,
+    link_name: String,
 }
 
 #[pymethods]
 impl PyPair {
-    /// Link index (into the robot's links, base first).
+    /// Link index (into the robot's link shapes, `Robot.link_shapes`, base first).
     #[getter]
     fn link(&self) -> usize {
         self.inner.link
+    }
+    /// Name of the link shape: the URDF link's name for URDF collision geometry,
+    /// `"link k"` for the paper's segments.
+    #[getter]
+    fn link_name(&self) -> &str {
+        &self.link_name
     }
     /// Obstacle index (into the scene).
     #[getter]
@@ -225,14 +397,14 @@ impl PyPair {
     }
     fn __repr__(&self) -> String {
         format!(
-            "Pair(link={}, obstacle={}, distance={:.6})",
-            self.inner.link, self.inner.obstacle, self.inner.proximity.distance
+            "Pair(link={:?}, obstacle={}, distance={:.6})",
+            self.link_name, self.inner.obstacle, self.inner.proximity.distance
         )
     }
 }
 
 /// The obstacles around the robot.
-#[pyclass(name = "Scene", module = "aloa._aloa")]
+#[pyclass(name = "Scene", module = "aloa")]
 #[derive(Clone)]
 pub struct PyScene {
     pub inner: Scene,
@@ -249,7 +421,7 @@ impl PyScene {
         let kin = robot.kinematics(q, None)?;
         let robot_ref = &robot.inner;
         guard(|| {
-            let links = placed(robot_ref.link_segments(), &kin).map_err(from_core)?;
+            let links = placed(robot_ref.link_geometry(), &kin).map_err(from_core)?;
             let mut data = DistanceData::new(links.len(), &self.inner);
             data.compute(&self.inner, &links, cutoff)
                 .map_err(from_scene)?;
@@ -272,17 +444,12 @@ impl PyScene {
     /// The paper's scenes (SPEC §4): `"window"` or `"point"`.
     #[staticmethod]
     fn paper(name: &str) -> PyResult<Self> {
-        let inner = match name {
-            "window" => guard(|| Ok(Scene::paper_window()))?,
-            "point" => guard(|| Ok(Scene::paper_point()))?,
-            _ => {
-                return Err(value_error(
-                    "name",
-                    format!("unknown paper scene {name:?}; expected \"window\" or \"point\""),
-                ))
-            }
-        };
-        Ok(Self { inner })
+        let obstacle: PaperObstacle = name.parse().map_err(|e| value_error("name", e))?;
+        guard(|| {
+            Ok(Self {
+                inner: obstacle.scene(),
+            })
+        })
     }
 
     fn __len__(&self) -> usize {
@@ -291,11 +458,11 @@ impl PyScene {
 
     /// The obstacles (copies), in index order.
     #[getter]
-    fn obstacles(&self) -> Vec<PyObstacle> {
+    fn obstacles<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyObstacle>>> {
         self.inner
             .obstacles()
             .iter()
-            .map(|o| PyObstacle { inner: o.clone() })
+            .map(|o| new_obstacle(py, o.clone()))
             .collect()
     }
 
@@ -303,6 +470,49 @@ impl PyScene {
     fn set_pose(&mut self, index: usize, pose: &Bound<'_, PyAny>) -> PyResult<()> {
         let pose = isometry(pose, "pose")?;
         guard(|| self.inner.set_pose(index, pose).map_err(from_scene))
+    }
+
+    /// Sets how obstacle `index` moves now: the velocity of its frame's origin (m/s) and its
+    /// angular velocity (rad/s), world coordinates. The `cbf` scheme anticipates it (the
+    /// paper's scheme ignores it); the pose is unchanged — move it with `set_pose`.
+    #[pyo3(signature = (index, linear, angular=None))]
+    fn set_velocity(
+        &mut self,
+        index: usize,
+        linear: &Bound<'_, PyAny>,
+        angular: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let linear = vector3(linear, "linear")?;
+        let angular = match angular {
+            Some(a) if !a.is_none() => vector3(a, "angular")?,
+            _ => Vector3::zeros(),
+        };
+        guard(|| {
+            self.inner
+                .set_velocity(index, linear, angular)
+                .map_err(from_scene)
+        })
+    }
+
+    /// Sets the acceleration of obstacle `index`'s frame: of its origin (m/s²) and angular
+    /// (rad/s²), world coordinates. See `set_velocity`.
+    #[pyo3(signature = (index, linear, angular=None))]
+    fn set_acceleration(
+        &mut self,
+        index: usize,
+        linear: &Bound<'_, PyAny>,
+        angular: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let linear = vector3(linear, "linear")?;
+        let angular = match angular {
+            Some(a) if !a.is_none() => vector3(a, "angular")?,
+            _ => Vector3::zeros(),
+        };
+        guard(|| {
+            self.inner
+                .set_acceleration(index, linear, angular)
+                .map_err(from_scene)
+        })
     }
 
     /// Every link–obstacle pair closer than `cutoff` (default: all of them), link-major.
@@ -317,7 +527,15 @@ impl PyScene {
             return Err(value_error("cutoff", "must not be NaN"));
         }
         let data = self.compute(robot, q, cutoff)?;
-        Ok(data.pairs().iter().map(|p| PyPair { inner: *p }).collect())
+        let names = robot.inner.link_geometry().names();
+        Ok(data
+            .pairs()
+            .iter()
+            .map(|p| PyPair {
+                inner: *p,
+                link_name: names.get(p.link).cloned().unwrap_or_default(),
+            })
+            .collect())
     }
 
     /// The smallest link–obstacle distance at `q` (inf without obstacles).
@@ -326,7 +544,78 @@ impl PyScene {
     }
 
     fn __repr__(&self) -> String {
-        let kinds: Vec<String> = self.obstacles().iter().map(|o| o.__repr__()).collect();
+        let kinds: Vec<String> = self.inner.obstacles().iter().map(obstacle_repr).collect();
         format!("Scene([{}])", kinds.join(", "))
+    }
+}
+
+/// How an obstacle moves over a simulation (`simulate(..., obstacle_trajectories={i: ...})`):
+/// along a line at constant velocity, or around a circle at constant speed.
+#[pyclass(name = "ObstacleTrajectory", module = "aloa._aloa", frozen)]
+#[derive(Clone)]
+pub struct PyObstacleTrajectory {
+    pub inner: ObstacleTrajectory,
+}
+
+#[pymethods]
+impl PyObstacleTrajectory {
+    /// Translation at constant `velocity` (3,) m/s from the obstacle's pose at the start.
+    #[staticmethod]
+    fn line(velocity: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Ok(Self {
+            inner: ObstacleTrajectory::Line {
+                velocity: vector3(velocity, "velocity")?,
+            },
+        })
+    }
+
+    /// The frame's origin turns about the line through `center` along `axis` at
+    /// `angular_speed` rad/s (right-handed about `axis`); the orientation stays.
+    #[staticmethod]
+    fn circle(
+        center: &Bound<'_, PyAny>,
+        axis: &Bound<'_, PyAny>,
+        angular_speed: &Bound<'_, PyAny>,
+    ) -> PyResult<Self> {
+        let axis = vector3(axis, "axis")?;
+        let norm = axis.norm();
+        if !(norm > 1e-12 && norm.is_finite()) {
+            return Err(value_error("axis", "must be a non-zero finite vector"));
+        }
+        Ok(Self {
+            inner: ObstacleTrajectory::Circle {
+                center: point3(center, "center")?,
+                axis: nalgebra::Unit::new_normalize(axis),
+                angular_speed: scalar(angular_speed, "angular_speed")?,
+            },
+        })
+    }
+
+    /// The pose (4×4) at time `t` of an obstacle that was at `start` (4×4) at `t = 0`.
+    fn pose_at<'py>(
+        &self,
+        py: Python<'py>,
+        start: &Bound<'_, PyAny>,
+        t: f64,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let start = isometry(start, "start")?;
+        Ok(pose_matrix(py, &self.inner.at(&start, t).0))
+    }
+
+    fn __repr__(&self) -> String {
+        match self.inner {
+            ObstacleTrajectory::Line { velocity } => {
+                format!("ObstacleTrajectory.line({:?})", velocity.as_slice())
+            }
+            ObstacleTrajectory::Circle {
+                center,
+                axis,
+                angular_speed,
+            } => format!(
+                "ObstacleTrajectory.circle({:?}, {:?}, {angular_speed})",
+                center.coords.as_slice(),
+                axis.as_slice()
+            ),
+        }
     }
 }

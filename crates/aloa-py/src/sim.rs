@@ -1,18 +1,19 @@
 //! `aloa.simulate` and `aloa.Trajectory`: a run of [`aloa_core::Simulation`] (on a worker
 //! thread, see [`crate::run`]) and the [`Trajectory`] it records, with its [`Summary`].
 
-use crate::controller::{settings_from, PyController};
+use crate::controller::PyController;
 use crate::convert::{byte_count, matrix, scalar, vector, Finite};
 use crate::errors::{guard, internal, value_error};
 use crate::path::{CorePath, PyPath};
 use crate::robot::PyRobot;
 use crate::run::Run;
-use crate::scene::PyScene;
+use crate::scene::{PyObstacleTrajectory, PyScene};
+use crate::settings::settings_from;
 use aloa_core::sim::LimitViolations;
 use aloa_core::StepStatus;
 use aloa_core::{ControllerSettings, Robot, Scene, SimOptions, Summary, Trajectory};
-use numpy::PyArray1;
 use numpy::PyArray2;
+use numpy::{PyArray1, PyArrayMethods};
 use std::sync::Arc;
 
 use pyo3::prelude::*;
@@ -25,13 +26,12 @@ use pyo3::types::{PyDict, PyList};
 /// read-only: their memory belongs to a private owner object, so not even
 /// `setflags(write=True)` makes them writable again (a run is a record: `.copy()` one to
 /// change it).
-#[pyclass(name = "Trajectory", module = "aloa._aloa", frozen)]
+#[pyclass(name = "Trajectory", module = "aloa", frozen)]
 pub struct PyTrajectory {
     inner: Arc<Trajectory>,
     robot: Robot,
     scene: Scene,
     path: CorePath,
-    settings: ControllerSettings,
     arrays: Arrays,
 }
 
@@ -78,20 +78,14 @@ impl Default for Arrays {
 }
 
 impl PyTrajectory {
-    /// A trajectory of the run of `settings` with `robot` and `scene` along `path`.
-    pub fn new(
-        inner: Trajectory,
-        robot: Robot,
-        scene: Scene,
-        path: CorePath,
-        settings: ControllerSettings,
-    ) -> Self {
+    /// A trajectory of a run with `robot` and `scene` along `path` (its settings are the
+    /// record's).
+    pub fn new(inner: Trajectory, robot: Robot, scene: Scene, path: CorePath) -> Self {
         Self {
             inner: Arc::new(inner),
             robot,
             scene,
             path,
-            settings,
             arrays: Arrays::default(),
         }
     }
@@ -151,6 +145,39 @@ fn opt_scalar(v: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Option<f64>>
     }
 }
 
+/// `{index: ObstacleTrajectory}` (or `None`) as the core's list, in index order.
+fn trajectories(
+    arg: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Vec<(usize, aloa_core::distance::ObstacleTrajectory)>> {
+    let Some(arg) = arg.filter(|a| !a.is_none()) else {
+        return Ok(Vec::new());
+    };
+    let dict = arg.cast::<PyDict>().map_err(|_| {
+        value_error(
+            "obstacle_trajectories",
+            "expected a dict {obstacle index: ObstacleTrajectory}",
+        )
+    })?;
+    let mut out = Vec::with_capacity(dict.len());
+    for (k, v) in dict.iter() {
+        let index: usize = k.extract().map_err(|_| {
+            value_error(
+                "obstacle_trajectories",
+                "keys must be obstacle indices (int >= 0)",
+            )
+        })?;
+        let traj = v.cast::<PyObstacleTrajectory>().map_err(|_| {
+            value_error(
+                "obstacle_trajectories",
+                "values must be aloa.ObstacleTrajectory",
+            )
+        })?;
+        out.push((index, traj.get().inner));
+    }
+    out.sort_by_key(|(i, _)| *i);
+    Ok(out)
+}
+
 /// Options from the Python arguments (sizes and finiteness checked here).
 #[allow(clippy::too_many_arguments)]
 pub fn options(
@@ -180,7 +207,7 @@ pub fn options(
 /// Runs the controller along a path and records every step (GIL released).
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
-#[pyo3(signature = (robot, scene, path=None, scheme=None, duration=None, dt=None, q0=None, dq0=None, solver=None, progress=None, max_record_bytes=None, **settings))]
+#[pyo3(signature = (robot, scene, path=None, scheme=None, duration=None, dt=None, q0=None, dq0=None, solver=None, progress=None, max_record_bytes=None, obstacle_trajectories=None, **settings))]
 pub fn simulate(
     py: Python<'_>,
     robot: &Bound<'_, PyRobot>,
@@ -194,6 +221,7 @@ pub fn simulate(
     solver: Option<&Bound<'_, PyAny>>,
     progress: Option<Py<PyAny>>,
     max_record_bytes: Option<&Bound<'_, PyAny>>,
+    obstacle_trajectories: Option<&Bound<'_, PyAny>>,
     settings: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyTrajectory> {
     // Copies, taken at once: the caller's scene can be moved while the run goes on.
@@ -208,6 +236,7 @@ pub fn simulate(
     if let Some(limit) = max_record_bytes.filter(|v| !v.is_none()) {
         options.max_record_bytes = byte_count(limit, "max_record_bytes")?;
     }
+    options.obstacle_trajectories = trajectories(obstacle_trajectories)?;
     let progress = progress.filter(|p| !p.is_none(py));
     Run {
         robot,
@@ -357,6 +386,8 @@ impl PyTrajectory {
             ));
         }
         let inner = Trajectory {
+            settings: controller.inner.settings().clone(),
+            limits: controller.inner.robot().limits().clone(),
             dof,
             dt,
             q: records(q, "q", n, dof, Finite::Required)?,
@@ -376,6 +407,7 @@ impl PyTrajectory {
                 _ => vec![0.0; n],
             },
             active_pairs: counts(active_pairs, "active_pairs")?,
+            obstacle_poses: Vec::new(),
             t,
             wall_time,
             interrupted,
@@ -385,7 +417,6 @@ impl PyTrajectory {
             controller.inner.robot().clone(),
             controller.inner.scene().clone(),
             path,
-            controller.inner.settings().clone(),
         ))
     }
 
@@ -473,6 +504,33 @@ impl PyTrajectory {
     fn active_pairs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<u32>>> {
         self.view(py, &self.arrays.active_pairs, |r| &r.active_pairs, 0)
     }
+    /// Every obstacle's pose at every step, `(N, obstacles, 4, 4)`, when some obstacle moved
+    /// (`simulate(..., obstacle_trajectories=...)`); else `None`. A copy.
+    #[getter]
+    fn obstacle_poses<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        let poses = &self.inner.obstacle_poses;
+        let steps = self.inner.len();
+        if poses.is_empty() || steps == 0 {
+            return Ok(None);
+        }
+        let n_obstacles = poses.len() / steps;
+        let mut flat = Vec::with_capacity(poses.len() * 16);
+        for p in poses {
+            let q = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+                p[6], p[3], p[4], p[5],
+            ));
+            let m =
+                nalgebra::Isometry3::from_parts(nalgebra::Translation3::new(p[0], p[1], p[2]), q)
+                    .to_homogeneous();
+            for i in 0..4 {
+                for j in 0..4 {
+                    flat.push(m[(i, j)]);
+                }
+            }
+        }
+        let arr = PyArray1::from_vec(py, flat);
+        Ok(Some(arr.reshape([steps, n_obstacles, 4, 4])?.into_any()))
+    }
     /// Step status names (`"solved"`, `"relaxed"`, ...), one per step.
     #[getter]
     fn status(&self) -> Vec<&'static str> {
@@ -502,7 +560,7 @@ impl PyTrajectory {
     /// The controller settings of the run, as keyword names.
     #[getter]
     fn settings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        crate::controller::settings_dict(py, &self.settings)
+        crate::settings::settings_dict(py, &self.inner.settings)
     }
 
     /// What the run did, in numbers: max_error, min_distance (+ _time), final_distance,
@@ -515,8 +573,10 @@ impl PyTrajectory {
         py: Python<'py>,
         d_inner: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let d_inner = opt_scalar(d_inner, "d_inner")?.unwrap_or(self.settings.coefficients.d_inner);
-        let s = guard(|| Ok(self.inner.summary(self.robot.limits(), d_inner)))?;
+        let s = match opt_scalar(d_inner, "d_inner")? {
+            Some(d) => guard(|| Ok(self.inner.summary_with(d)))?,
+            None => guard(|| Ok(self.inner.summary()))?,
+        };
         summary_dict(py, &s)
     }
 
@@ -525,7 +585,7 @@ impl PyTrajectory {
             "Trajectory(steps={}, dt={}, scheme={:?}, wall_time={:.3}s)",
             self.inner.len(),
             self.inner.dt,
-            self.settings.scheme.as_str(),
+            self.inner.settings.scheme.as_str(),
             self.inner.wall_time
         )
     }

@@ -7,8 +7,12 @@ use crate::qp::QpStatus;
 pub enum StepStatus {
     /// The QP (or MAN's pseudo-inverse) was solved; `ddq` is its solution.
     Solved,
-    /// The solver's iteration cap was reached; `ddq` is the braking command.
+    /// The solver's iteration cap was reached; `ddq` is the braking command (`cbf`: the
+    /// corner of the bounds that pushes hardest out of the violated barrier rows).
     MaxIterations,
+    /// The solver's time budget (`deadline_us`) ran out first; handled as
+    /// [`StepStatus::MaxIterations`].
+    MaxTime,
     /// The QP was not solved; `ddq` solves the relaxed QP of
     /// [`Fallback::RelaxTracking`](super::Fallback::RelaxTracking) (bounds and obstacle rows
     /// kept, tracking as close as they allow).
@@ -19,6 +23,18 @@ pub enum StepStatus {
     NumericalError,
     /// The state or reference holds NaN or infinity; braking.
     InvalidInput,
+    /// `cbf`: the barrier rows and bounds leave no way to track exactly; `ddq` tracks as
+    /// closely as they allow (every barrier row and bound kept).
+    TrackingRelaxed,
+    /// `cbf`: the barrier rows and bounds together have no solution (e.g. a link squeezed
+    /// between obstacles, or a pair that can no longer stop in time); `ddq` violates the
+    /// worst row least within the bounds ([`StepOutput::barrier_violation`]), tracking as
+    /// closely as that allows.
+    BarrierRelaxed,
+    /// `cbf`: a joint was outside its viable set (past a limit, or too fast to stop before
+    /// one) and is brought back at up to the strongest deceleration allowed; the rest was
+    /// solved as far as that allows.
+    LimitRecovery,
 }
 
 impl StepStatus {
@@ -27,10 +43,14 @@ impl StepStatus {
         match self {
             StepStatus::Solved => "solved",
             StepStatus::MaxIterations => "max_iterations",
+            StepStatus::MaxTime => "max_time",
             StepStatus::Relaxed => "relaxed",
             StepStatus::Infeasible => "infeasible",
             StepStatus::NumericalError => "numerical_error",
             StepStatus::InvalidInput => "invalid_input",
+            StepStatus::TrackingRelaxed => "tracking_relaxed",
+            StepStatus::BarrierRelaxed => "barrier_relaxed",
+            StepStatus::LimitRecovery => "limit_recovery",
         }
     }
     /// `true` only for [`StepStatus::Solved`].
@@ -38,13 +58,17 @@ impl StepStatus {
         matches!(self, StepStatus::Solved)
     }
     /// All statuses, in a fixed order (for counting).
-    pub const ALL: [StepStatus; 6] = [
+    pub const ALL: [StepStatus; 10] = [
         StepStatus::Solved,
         StepStatus::Relaxed,
         StepStatus::MaxIterations,
+        StepStatus::MaxTime,
         StepStatus::Infeasible,
         StepStatus::NumericalError,
         StepStatus::InvalidInput,
+        StepStatus::TrackingRelaxed,
+        StepStatus::BarrierRelaxed,
+        StepStatus::LimitRecovery,
     ];
 }
 
@@ -53,6 +77,7 @@ impl From<QpStatus> for StepStatus {
         match s {
             QpStatus::Solved => StepStatus::Solved,
             QpStatus::MaxIterations => StepStatus::MaxIterations,
+            QpStatus::MaxTime => StepStatus::MaxTime,
             QpStatus::Infeasible => StepStatus::Infeasible,
             QpStatus::NumericalError => StepStatus::NumericalError,
         }
@@ -73,10 +98,18 @@ pub struct StepOutput {
     /// ([`QpProblem::constraint_violation`](crate::qp::QpProblem::constraint_violation));
     /// never NaN.
     pub residual: f64,
-    /// Number of obstacle rows in the QP (pairs closer than `d_outer`).
+    /// Number of obstacle rows in the QP (ALOA: pairs closer than `d_outer`; `cbf`: barrier
+    /// rows that can bind).
     pub active_pairs: usize,
     /// Minimum link–obstacle distance over all pairs (∞ without obstacles).
     pub min_distance: f64,
     /// Tip position error `|fk(q) − r_d|`.
     pub tracking_error: f64,
+    /// `cbf`: joints outside their viable set, being brought back (0 otherwise).
+    pub recovering_joints: u32,
+    /// `cbf`: the smallest braking-aware margin `h` over all pairs (m; ∞ otherwise).
+    pub barrier_margin: f64,
+    /// `cbf`, `barrier_relaxed` steps: by how much (m/s² of `d̈`) the worst barrier row is
+    /// violated; 0 otherwise.
+    pub barrier_violation: f64,
 }

@@ -81,6 +81,9 @@ pub(crate) struct SatAxes<'a> {
     pub planes: &'a [Plane],
     pub edges: &'a [EdgeAxis],
     pub triangles: &'a [[Point3<f64>; 3]],
+    /// The distinct edge directions, for the edge–edge axes of two polytopes
+    /// ([`polytope_polytope`](super::polytope_polytope)).
+    pub edge_dirs: &'a [Vector3<f64>],
 }
 
 /// The 12 boundary triangles of a box of `half_extents` centred at its frame's origin.
@@ -158,10 +161,12 @@ pub fn contact_capsule_cuboid(
     let planes = planes.map(|p| p.transformed(pose));
     let edges = edges.map(|e| e.transformed(pose));
     let triangles = box_triangles(half_extents).map(|t| t.map(|p| pose * p));
+    let dirs = [Vector3::x(), Vector3::y(), Vector3::z()].map(|a| pose.rotation * a);
     let sat = SatAxes {
         planes: &planes,
         edges: &edges,
         triangles: &triangles,
+        edge_dirs: &dirs,
     };
     contact_capsule_polytope(
         link,

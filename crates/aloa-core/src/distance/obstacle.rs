@@ -3,7 +3,7 @@
 
 use nalgebra::{Isometry3, Matrix3, Point3, Vector3};
 use parry3d_f64::math::{Pose, Vector};
-use parry3d_f64::shape::{Ball, Capsule as ParryCapsule, Cuboid, Segment, SupportMap};
+use parry3d_f64::shape::{Ball, Capsule as ParryCapsule, Cuboid, Segment};
 
 use super::capsule_convex::{
     box_features, box_triangles, contact_capsule_polytope, EdgeAxis, Plane, SatAxes,
@@ -15,6 +15,9 @@ use super::capsule_primitive::{
 use super::convert::{point_from_glam, point_to_glam, pose_to_glam, vector_to_glam};
 use super::error::SceneError;
 use super::link::{Capsule, LinkShape};
+use super::link_polytope::{LinkPolytope, PointCloud, PolytopeKind};
+use super::motion::ObstacleMotion;
+use super::polytope_polytope::{contact_polytope_polytope, swapped, PlacedPolytope};
 use super::proximity::Proximity;
 
 /// The shape of an obstacle, in the obstacle's own frame (its [`Obstacle::pose`] places it in
@@ -105,6 +108,9 @@ struct Polytope {
     /// Boundary triangles, the exact fallback when GJK cannot certify a distance.
     local_triangles: Vec<Triangle>,
     world_triangles: Vec<Triangle>,
+    /// The distinct edge directions (for polytope links' edge–edge axes).
+    local_dirs: Vec<Vector3<f64>>,
+    world_dirs: Vec<Vector3<f64>>,
 }
 
 type Triangle = [Point3<f64>; 3];
@@ -116,8 +122,11 @@ impl Polytope {
         edges: Vec<EdgeAxis>,
         triangles: Vec<Triangle>,
     ) -> Self {
+        let dirs = distinct_directions(&edges);
         Self {
             shape,
+            world_dirs: dirs.clone(),
+            local_dirs: dirs,
             world_planes: planes.clone(),
             world_edges: edges.clone(),
             world_triangles: triangles.clone(),
@@ -137,6 +146,9 @@ impl Polytope {
         for (w, l) in self.world_triangles.iter_mut().zip(&self.local_triangles) {
             *w = l.map(|p| pose * p);
         }
+        for (w, l) in self.world_dirs.iter_mut().zip(&self.local_dirs) {
+            *w = pose.rotation * l;
+        }
     }
 
     fn axes(&self) -> SatAxes<'_> {
@@ -144,8 +156,23 @@ impl Polytope {
             planes: &self.world_planes,
             edges: &self.world_edges,
             triangles: &self.world_triangles,
+            edge_dirs: &self.world_dirs,
         }
     }
+}
+
+/// The directions of `edges` with parallel ones kept once (unit length).
+fn distinct_directions(edges: &[EdgeAxis]) -> Vec<Vector3<f64>> {
+    let mut dirs: Vec<Vector3<f64>> = Vec::new();
+    for e in edges {
+        let Some(d) = e.dir.try_normalize(1e-300) else {
+            continue;
+        };
+        if !dirs.iter().any(|u| u.cross(&d).norm_squared() < 1e-18) {
+            dirs.push(d);
+        }
+    }
+    dirs
 }
 
 #[derive(Debug, Clone)]
@@ -153,16 +180,6 @@ enum PolytopeShape {
     Cuboid(Cuboid),
     /// A hull's vertices (or a flat hull's corners): its support map.
     Cloud(PointCloud),
-}
-
-#[derive(Debug, Clone)]
-struct PointCloud(Vec<Vector>);
-
-impl SupportMap for PointCloud {
-    #[inline]
-    fn local_support_point(&self, dir: Vector) -> Vector {
-        parry3d_f64::utils::point_cloud_support_point(dir, &self.0)
-    }
 }
 
 /// The geometry of the hull of `points` (non-empty, finite), by the dimension they span:
@@ -345,7 +362,7 @@ fn solid_hull(points: &[Point3<f64>]) -> Option<Mesh> {
 /// for faces up to ~1e-4 rad apart, which would cost the depth its exactness. An edge
 /// whose two triangles are not both known (rounding can break a hull's topology) is marked
 /// inexact, and its support is searched instead. `inside` is a point strictly inside.
-fn polyhedron_features(
+pub(crate) fn polyhedron_features(
     points: &[Point3<f64>],
     triangles: &[[u32; 3]],
     inside: &Point3<f64>,
@@ -450,6 +467,7 @@ pub struct Obstacle {
     bound_local: Point3<f64>,
     bound_radius: f64,
     bound_world: Point3<f64>,
+    motion: ObstacleMotion,
 }
 
 /// The working range of obstacle geometry (m): every coordinate, radius, half extent and
@@ -486,6 +504,12 @@ fn valid_radius(r: f64, what: &'static str) -> Result<(), SceneError> {
     }
 }
 
+/// `true` if every component of `pose` is finite.
+pub(crate) fn pose_is_finite(pose: &Isometry3<f64>) -> bool {
+    pose.translation.vector.iter().all(|x| x.is_finite())
+        && pose.rotation.coords.iter().all(|x| x.is_finite())
+}
+
 /// `Ok` if every component of `pose` is finite and its translation within
 /// [`MAX_COORDINATE`].
 pub(crate) fn check_pose(pose: &Isometry3<f64>) -> Result<(), SceneError> {
@@ -506,7 +530,7 @@ pub(crate) fn check_pose(pose: &Isometry3<f64>) -> Result<(), SceneError> {
 }
 
 /// The mean of `points` (non-empty).
-fn centroid(points: &[Point3<f64>]) -> Point3<f64> {
+pub(crate) fn centroid(points: &[Point3<f64>]) -> Point3<f64> {
     let sum = points.iter().fold(Vector3::zeros(), |s, p| s + p.coords);
     Point3::from(sum / points.len() as f64)
 }
@@ -632,6 +656,7 @@ impl Obstacle {
             bound_local,
             bound_radius,
             bound_world: bound_local,
+            motion: ObstacleMotion::default(),
         };
         obstacle.update_world();
         Ok(obstacle)
@@ -686,6 +711,30 @@ impl Obstacle {
     /// The pose of the obstacle's frame in the world.
     pub fn pose(&self) -> &Isometry3<f64> {
         &self.pose
+    }
+
+    /// How the obstacle moves now (at rest unless set by
+    /// [`Scene::set_velocity`](super::Scene::set_velocity) /
+    /// [`Scene::set_acceleration`](super::Scene::set_acceleration)).
+    pub fn motion(&self) -> &ObstacleMotion {
+        &self.motion
+    }
+
+    /// Velocity of the world point `p` moving with the obstacle.
+    pub fn point_velocity(&self, p: &Point3<f64>) -> Vector3<f64> {
+        self.motion
+            .point_velocity(&Point3::from(self.pose.translation.vector), p)
+    }
+
+    /// Acceleration of the world point `p` moving with the obstacle.
+    pub fn point_acceleration(&self, p: &Point3<f64>) -> Vector3<f64> {
+        self.motion
+            .point_acceleration(&Point3::from(self.pose.translation.vector), p)
+    }
+
+    /// Sets the motion; the caller has checked that it is finite.
+    pub(crate) fn set_motion_unchecked(&mut self, motion: ObstacleMotion) {
+        self.motion = motion;
     }
 
     /// A sphere containing the obstacle, world coordinates: `(centre, radius)`.
@@ -759,6 +808,82 @@ impl Obstacle {
     pub fn contact(&self, link: &LinkShape) -> Proximity {
         match link {
             LinkShape::Capsule(c) => self.contact_capsule(c),
+            LinkShape::Polytope(p) => self.contact_polytope(p),
+        }
+    }
+
+    /// A polytope link: capsule–polytope queries with the roles swapped for the obstacles
+    /// with a point or segment core, polytope–polytope ones for boxes and hulls.
+    fn contact_polytope(&self, link: &LinkPolytope) -> Proximity {
+        let p = self.contact_bare_polytope(link);
+        // A grown polytope: the same witnesses, the link's surface `radius` nearer.
+        let r = link.total_radius();
+        Proximity {
+            distance: p.distance - r,
+            link_point: p.link_point - p.normal * r,
+            ..p
+        }
+    }
+
+    fn contact_bare_polytope(&self, link: &LinkPolytope) -> Proximity {
+        let center = link.pose() * link.model_center();
+        let bound = (&center, link.bounding_sphere().1);
+        let (pose, axes) = (link.parry_pose(), link.axes());
+        let around = |core: &Capsule| -> Proximity {
+            let p = match link.kind() {
+                PolytopeKind::Cuboid(s) => contact_capsule_polytope(core, s, pose, bound, axes),
+                PolytopeKind::Polyhedron(s) => contact_capsule_polytope(core, s, pose, bound, axes),
+                PolytopeKind::Flat(s) => contact_capsule_polytope(core, s, pose, bound, axes),
+            };
+            swapped(p)
+        };
+        match &self.geometry {
+            Geometry::Point { world, .. } => around(&Capsule::segment(*world, *world)),
+            Geometry::Segment { world, .. } => around(&Capsule::segment(world[0], world[1])),
+            Geometry::Window { world } => {
+                let n = world.len();
+                let edges = if n == 2 { 1 } else { n };
+                (0..edges)
+                    .map(|i| around(&Capsule::segment(world[i], world[(i + 1) % n])))
+                    .min_by(|a, b| a.distance.total_cmp(&b.distance))
+                    .expect("a window has at least one edge")
+            }
+            Geometry::Sphere { ball, center } => {
+                around(&Capsule::new(*center, *center, ball.radius))
+            }
+            Geometry::Capsule { local, world } => {
+                around(&Capsule::new(world[0], world[1], local.radius))
+            }
+            Geometry::Polytope(poly) => {
+                let obstacle_center = self.bound_world;
+                let link_center = center;
+                macro_rules! pair {
+                    ($l:expr, $o:expr) => {
+                        contact_polytope_polytope(
+                            &PlacedPolytope {
+                                shape: $l,
+                                pose,
+                                center: link_center,
+                                axes,
+                            },
+                            &PlacedPolytope {
+                                shape: $o,
+                                pose: &self.parry_pose,
+                                center: obstacle_center,
+                                axes: poly.axes(),
+                            },
+                        )
+                    };
+                }
+                match (link.kind(), &poly.shape) {
+                    (PolytopeKind::Cuboid(l), PolytopeShape::Cuboid(o)) => pair!(l, o),
+                    (PolytopeKind::Cuboid(l), PolytopeShape::Cloud(o)) => pair!(l, o),
+                    (PolytopeKind::Polyhedron(l), PolytopeShape::Cuboid(o)) => pair!(l, o),
+                    (PolytopeKind::Polyhedron(l), PolytopeShape::Cloud(o)) => pair!(l, o),
+                    (PolytopeKind::Flat(l), PolytopeShape::Cuboid(o)) => pair!(l, o),
+                    (PolytopeKind::Flat(l), PolytopeShape::Cloud(o)) => pair!(l, o),
+                }
+            }
         }
     }
 

@@ -31,10 +31,14 @@ use nalgebra::{Matrix3xX, Point3, Vector3};
 
 /// The distance below which a pair's row is in the QP: `d_outer` under ALOA. MAN has no
 /// rows; its cutoff 0 keeps only the minimum distance (which is computed over every pair).
+/// `cbf` looks at every pair.
 pub fn pair_cutoff(scheme: Scheme, settings: &SchemeSettings) -> f64 {
     match scheme {
         Scheme::Aloa => settings.d_outer,
         Scheme::Man => 0.0,
+        // Every pair: the barrier rows select themselves by whether they can bind
+        // (barrier_rows.rs), which accounts for approach speed.
+        Scheme::Cbf => f64::INFINITY,
     }
 }
 
