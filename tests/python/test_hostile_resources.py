@@ -167,8 +167,10 @@ def chain_urdf(n: int) -> str:
     return f'<robot name="chain" xmlns:aloa="urn:aloa">{links}{joints}</robot>'
 
 
-# A scene that makes one step take seconds: 500 points 6-10 cm from the PA10's first three
-# links at q0, as in the issue.
+# The issue's scene: points 6-10 cm from the PA10's first three links at q0. Today's solver
+# takes milliseconds on it (see fuzz/README.md for the numbers); a step is made to take
+# seconds with the plain eq.-19 iteration (polish off) and a cap of 200 000 iterations on
+# these unsolvable steps.
 SLOW_SCENE = """
 robot = aloa.Robot.pa10()
 rng = np.random.default_rng(0)
@@ -199,12 +201,13 @@ def fire():
     sent["t"] = time.perf_counter()
     os.kill(os.getpid(), signal.SIGINT)
 step = time.perf_counter()
-ctrl = aloa.Controller(robot, scene)
+slow = dict(scheme="aloa", polish=False, max_iter=200_000)
+ctrl = aloa.Controller(robot, scene, **slow)
 ctrl.step(robot.q0, dq0, robot.tip_position(robot.q0) + [0.01, 0, 0], np.zeros(3), np.zeros(3))
 one_step = time.perf_counter() - step
 threading.Thread(target=fire, daemon=True).start()
 try:
-    aloa.simulate(robot, scene, duration=10.0, dt=0.01, dq0=dq0)
+    aloa.simulate(robot, scene, duration=10.0, dt=0.01, dq0=dq0, **slow)
     print("finished")
 except aloa.Interrupted as e:
     latency = time.perf_counter() - sent["t"]
@@ -384,8 +387,9 @@ def test_summaries_count_non_finite_steps(pa10):
 @pytest.mark.parametrize("solver", ["pc", "clarabel"])
 def test_braking_steps_report_a_finite_residual(pa10, solver):
     # Joint 1 past its upper limit and moving fast the other way: eq. 13's bounds cross,
-    # so the QP and its relaxed form fail before any iteration and the controller brakes.
-    ctrl = aloa.Controller(pa10, aloa.Scene.paper("window"), solver=solver)
+    # so the QP and its relaxed form fail before any iteration and the controller brakes
+    # (the paper's scheme; cbf recovers such a joint on its own, see the next test).
+    ctrl = aloa.Controller(pa10, aloa.Scene.paper("window"), scheme="aloa", solver=solver)
     q, dq = pa10.q0.copy(), np.zeros(8)
     q[0], dq[0] = pa10.q_max[0] + 0.5, pa10.dq_min[0] - 1.0
     r = pa10.tip_position(q)
@@ -405,6 +409,16 @@ def test_braking_steps_report_a_finite_residual(pa10, solver):
         np.max(qp["A"] @ x - qp["b"], initial=0.0),
     )
     assert out.residual == pytest.approx(violation, rel=1e-12, abs=1e-15)
+
+
+@pytest.mark.parametrize("solver", ["pc", "clarabel"])
+def test_cbf_steps_past_a_limit_report_a_finite_residual(pa10, solver):
+    ctrl = aloa.Controller(pa10, aloa.Scene.paper("window"), scheme="cbf", solver=solver)
+    q, dq = pa10.q0.copy(), np.zeros(8)
+    q[0], dq[0] = pa10.q_max[0] + 0.5, pa10.dq_min[0] - 1.0
+    out = ctrl.step(q, dq, pa10.tip_position(q), np.zeros(3), np.zeros(3))
+    assert np.isfinite(out.residual) and np.all(np.isfinite(out.ddq)), out
+    assert np.all(out.ddq >= pa10.ddq_min - 1e-9) and np.all(out.ddq <= pa10.ddq_max + 1e-9)
 
 
 def test_controllers_with_many_potential_rows_warn(pa10):
