@@ -29,7 +29,7 @@ fn pa10_window() -> (Robot, Controller) {
 
 #[test]
 fn a_record_beyond_the_budget_is_refused_before_the_first_step() {
-    let (_robot, mut ctrl) = pa10_window();
+    let (robot, mut ctrl) = pa10_window();
     let path = PlanarCurve::circle();
     let n = robot.dof();
     for (duration, dt, budget) in [

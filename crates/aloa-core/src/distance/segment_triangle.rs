@@ -19,8 +19,9 @@ pub fn closest_point_triangle_point(
 ) -> Point3<f64> {
     let (ab, ac, ap) = (b - a, c - a, p - a);
     let area2 = ab.cross(&ac).norm_squared();
-    if !(area2 > 1e-24 * ab.norm_squared() * ac.norm_squared()) {
-        // Collinear or coincident corners: the nearest of the three edges.
+    // Collinear or coincident corners (or a NaN area): the nearest of the three edges.
+    let flat = area2.partial_cmp(&(1e-24 * ab.norm_squared() * ac.norm_squared()));
+    if flat != Some(std::cmp::Ordering::Greater) {
         return [(a, b), (b, c), (c, a)]
             .iter()
             .map(|(u, v)| closest_points_segment_segment(p, p, u, v).p2)
