@@ -478,7 +478,7 @@ pub struct Obstacle {
 /// whole arm, and past ~1e154 m squared lengths overflow to NaN. Within the range every
 /// distance is exact to well below a micrometre; beyond it an obstacle is refused
 /// ([`SceneError::OutOfRange`]) rather than answered wrongly. The same bound applies to the
-/// link geometry ([`LinkCapsule::is_valid`]).
+/// link geometry ([`LinkShape::is_valid`]: capsules and polytopes).
 pub const MAX_COORDINATE: f64 = 1e6;
 
 fn check_value(value: f64, what: &'static str) -> Result<(), SceneError> {
