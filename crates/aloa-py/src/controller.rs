@@ -2,7 +2,7 @@
 //! tick per `step`). Its keyword settings are read by [`crate::settings`].
 
 use crate::convert::{array1, array2, array_matrix, vector, vector3, Finite};
-use crate::errors::{catch, from_core, from_scene, guard, internal};
+use crate::errors::{catch, from_core, from_scene, guard, internal, warn_if_slow};
 use crate::robot::PyRobot;
 use crate::scene::{isometry, PyScene};
 use crate::settings::{settings_dict, settings_from};
@@ -91,18 +91,20 @@ impl PyController {
     #[new]
     #[pyo3(signature = (robot, scene, scheme=None, solver=None, **settings))]
     fn new(
-        robot: &PyRobot,
+        robot: PyRef<'_, PyRobot>,
         scene: &PyScene,
         scheme: Option<&Bound<'_, PyAny>>,
         solver: Option<&Bound<'_, PyAny>>,
         settings: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         let s = settings_from(ControllerSettings::default(), scheme, solver, settings)?;
-        guard(|| {
+        let ctrl = guard(|| {
             Controller::new(&robot.inner, &scene.inner, s)
                 .map(|inner| Self { inner })
                 .map_err(from_core)
-        })
+        })?;
+        warn_if_slow(robot.py(), &ctrl.inner)?;
+        Ok(ctrl)
     }
 
     /// Joint accelerations for state `(q, dq)` and tip reference `(r, dr, ddr)`.

@@ -3,10 +3,11 @@
 //! ([`OrientationProfile`]); derivatives are exact.
 
 use crate::convert::{
-    array1, array_points, point3, points, rotation, rotation_matrix, rotations, scalar, vector,
-    vector3, Finite,
+    array1, array_points, memory_error, point3, points, points_array, rotation, rotation_matrix,
+    rotations, scalar, vector, vector3, Finite,
 };
 use crate::errors::{from_core, guard, value_error};
+use aloa_core::memory::try_with_capacity;
 use aloa_core::path::{OrientationPoint, OrientationProfile};
 use aloa_core::{
     Circle, CurveShape, MoveSequence, PaperPath, Path, PathPoint, PlanarCurve, WaypointPath,
@@ -451,7 +452,12 @@ impl PyPath {
         let times = vector(times, "times", None, Finite::Required)?;
         let start = point3(start, "start")?;
         let path = self.inner.as_dyn();
-        let (mut r, mut dr, mut ddr) = (Vec::new(), Vec::new(), Vec::new());
+        // Three (N, 3) outputs: allocated fallibly, filled in place, handed over uncopied.
+        let buffer = || {
+            try_with_capacity::<[f64; 3]>(times.len(), "path samples")
+                .map_err(|e| memory_error("times", e))
+        };
+        let (mut r, mut dr, mut ddr) = (buffer()?, buffer()?, buffer()?);
         guard(|| {
             for &t in &times {
                 let p = path.evaluate(t, &start);
@@ -462,9 +468,9 @@ impl PyPath {
             Ok(())
         })?;
         Ok((
-            array_points(py, &r),
-            array_points(py, &dr),
-            array_points(py, &ddr),
+            points_array(py, r)?,
+            points_array(py, dr)?,
+            points_array(py, ddr)?,
         ))
     }
 

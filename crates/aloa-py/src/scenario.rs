@@ -2,9 +2,10 @@
 
 use crate::errors::{from_core, guard};
 use crate::path::{CorePath, PyPath};
+use crate::run::Run;
 use crate::scene::PyScene;
 use crate::settings::{settings_dict, settings_from};
-use crate::sim::{options, PyTrajectory, Run};
+use crate::sim::{options, PyTrajectory};
 use aloa_core::{Robot, Scenario, SCENARIOS};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;

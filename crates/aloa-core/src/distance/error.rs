@@ -17,6 +17,15 @@ pub enum SceneError {
         /// Which quantity (`"vertex"`, `"radius"`, `"pose"`, ...).
         what: &'static str,
     },
+    /// A coordinate, radius, half extent or pose translation is beyond the working range
+    /// `±MAX_COORDINATE` (see [`MAX_COORDINATE`](super::MAX_COORDINATE)).
+    #[error("obstacle {what} = {value:e} m is outside aloa's working range of ±1e6 m, where distances lose their accuracy")]
+    OutOfRange {
+        /// Which quantity.
+        what: &'static str,
+        /// The offending value.
+        value: f64,
+    },
     /// A radius or half extent is negative.
     #[error("obstacle {what} = {value} must be >= 0")]
     Negative {
@@ -34,6 +43,15 @@ pub enum SceneError {
     /// A convex hull needs at least one point.
     #[error("convex hull needs at least one point")]
     EmptyHull,
+    /// A new pose for obstacle `obstacle` has a translation beyond
+    /// [`MAX_COORDINATE`](super::MAX_COORDINATE).
+    #[error("obstacle {obstacle}: pose translation {value:e} m is outside aloa's working range of ±1e6 m")]
+    PoseOutOfRange {
+        /// Index of the obstacle in the scene.
+        obstacle: usize,
+        /// The offending translation component.
+        value: f64,
+    },
     /// A new pose for obstacle `obstacle` has a NaN or infinite component.
     #[error("obstacle {obstacle}: pose is not finite")]
     NonFinitePose {
@@ -48,8 +66,9 @@ pub enum SceneError {
         /// Number of obstacles in the scene.
         len: usize,
     },
-    /// A link shape has a non-finite number (an end point, a radius) or a negative size.
-    #[error("link {link}: its shape needs finite coordinates and finite sizes >= 0")]
+    /// A link shape has a non-finite number (an end point, a radius), one beyond
+    /// [`MAX_COORDINATE`](super::MAX_COORDINATE), or a negative size.
+    #[error("link {link}: its shape needs finite coordinates and sizes within ±1e6 m, sizes >= 0")]
     InvalidLink {
         /// Index of the link in the slice passed in.
         link: usize,

@@ -1,18 +1,18 @@
 //! Obstacles: a shape in its own frame plus a pose, with the world-space data the queries
 //! need cached in buffers sized at construction, so moving an obstacle never allocates.
 
-use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Point3, Vector3};
 use parry3d_f64::math::{Pose, Vector};
-use parry3d_f64::shape::{Ball, Capsule as ParryCapsule, ConvexPolyhedron, Cuboid, Segment};
+use parry3d_f64::shape::{Ball, Capsule as ParryCapsule, Cuboid, Segment};
 
-use super::capsule_convex::{box_axes, contact_capsule_polytope, SatAxes};
+use super::capsule_convex::{
+    box_features, box_triangles, contact_capsule_polytope, EdgeAxis, Plane, SatAxes,
+};
 use super::capsule_primitive::{
     contact_capsule_ball, contact_capsule_capsule, contact_capsule_point, contact_capsule_polyline,
     contact_capsule_segment,
 };
-use super::convert::{
-    point_from_glam, point_to_glam, pose_to_glam, vector_from_glam, vector_to_glam,
-};
+use super::convert::{point_from_glam, point_to_glam, pose_to_glam, vector_to_glam};
 use super::error::SceneError;
 use super::link::{Capsule, LinkShape};
 use super::link_polytope::{LinkPolytope, PointCloud, PolytopeKind};
@@ -99,48 +99,87 @@ enum Geometry {
 #[derive(Debug, Clone)]
 struct Polytope {
     shape: PolytopeShape,
-    /// Candidate separating axes in the obstacle's frame (face normals, edge directions)
-    /// and their world-frame copies, rewritten in place on a pose change.
-    local_faces: Vec<Vector3<f64>>,
-    local_edges: Vec<Vector3<f64>>,
-    world_faces: Vec<Vector3<f64>>,
-    world_edges: Vec<Vector3<f64>>,
+    /// Candidate separating axes in the obstacle's frame (face planes, edges) and their
+    /// world-frame copies, rewritten in place on a pose change.
+    local_planes: Vec<Plane>,
+    local_edges: Vec<EdgeAxis>,
+    world_planes: Vec<Plane>,
+    world_edges: Vec<EdgeAxis>,
+    /// Boundary triangles, the exact fallback when GJK cannot certify a distance.
+    local_triangles: Vec<Triangle>,
+    world_triangles: Vec<Triangle>,
+    /// The distinct edge directions (for polytope links' edge–edge axes).
+    local_dirs: Vec<Vector3<f64>>,
+    world_dirs: Vec<Vector3<f64>>,
 }
 
-#[derive(Debug, Clone)]
-enum PolytopeShape {
-    Cuboid(Cuboid),
-    Polyhedron(ConvexPolyhedron),
-    /// Coplanar hull points: no polyhedron exists, but the support map is the same.
-    Flat(PointCloud),
-}
+type Triangle = [Point3<f64>; 3];
 
 impl Polytope {
-    fn new(shape: PolytopeShape, faces: Vec<Vector3<f64>>, edges: Vec<Vector3<f64>>) -> Self {
+    fn new(
+        shape: PolytopeShape,
+        planes: Vec<Plane>,
+        edges: Vec<EdgeAxis>,
+        triangles: Vec<Triangle>,
+    ) -> Self {
+        let dirs = distinct_directions(&edges);
         Self {
             shape,
-            world_faces: faces.clone(),
+            world_dirs: dirs.clone(),
+            local_dirs: dirs,
+            world_planes: planes.clone(),
             world_edges: edges.clone(),
-            local_faces: faces,
+            world_triangles: triangles.clone(),
+            local_planes: planes,
             local_edges: edges,
+            local_triangles: triangles,
         }
     }
 
     fn update_world(&mut self, pose: &Isometry3<f64>) {
-        for (w, l) in self.world_faces.iter_mut().zip(&self.local_faces) {
-            *w = pose.rotation * l;
+        for (w, l) in self.world_planes.iter_mut().zip(&self.local_planes) {
+            *w = l.transformed(pose);
         }
         for (w, l) in self.world_edges.iter_mut().zip(&self.local_edges) {
+            *w = l.transformed(pose);
+        }
+        for (w, l) in self.world_triangles.iter_mut().zip(&self.local_triangles) {
+            *w = l.map(|p| pose * p);
+        }
+        for (w, l) in self.world_dirs.iter_mut().zip(&self.local_dirs) {
             *w = pose.rotation * l;
         }
     }
 
     fn axes(&self) -> SatAxes<'_> {
         SatAxes {
-            faces: &self.world_faces,
+            planes: &self.world_planes,
             edges: &self.world_edges,
+            triangles: &self.world_triangles,
+            edge_dirs: &self.world_dirs,
         }
     }
+}
+
+/// The directions of `edges` with parallel ones kept once (unit length).
+fn distinct_directions(edges: &[EdgeAxis]) -> Vec<Vector3<f64>> {
+    let mut dirs: Vec<Vector3<f64>> = Vec::new();
+    for e in edges {
+        let Some(d) = e.dir.try_normalize(1e-300) else {
+            continue;
+        };
+        if !dirs.iter().any(|u| u.cross(&d).norm_squared() < 1e-18) {
+            dirs.push(d);
+        }
+    }
+    dirs
+}
+
+#[derive(Debug, Clone)]
+enum PolytopeShape {
+    Cuboid(Cuboid),
+    /// A hull's vertices (or a flat hull's corners): its support map.
+    Cloud(PointCloud),
 }
 
 /// The geometry of the hull of `points` (non-empty, finite), by the dimension they span:
@@ -184,43 +223,237 @@ fn hull_geometry(points: &[Point3<f64>]) -> Geometry {
             world: [a, b],
         };
     }
-    let glam: Vec<Vector> = points.iter().map(point_to_glam).collect();
-    if let Some(poly) = ConvexPolyhedron::from_convex_hull(&glam) {
-        let faces = poly
-            .faces()
-            .iter()
-            .map(|f| vector_from_glam(f.normal))
-            .collect();
-        let edges = poly
-            .edges()
-            .iter()
-            .map(|e| vector_from_glam(e.dir))
-            .collect();
-        return Geometry::Polytope(Box::new(Polytope::new(
-            PolytopeShape::Polyhedron(poly),
-            faces,
-            edges,
-        )));
-    }
-    // Flat (or too thin for a polyhedron): the polygon's edges are among the pairwise
-    // differences, so those and their in-plane normals cover its separating axes.
-    let m = u.cross(&off_line).normalize();
-    let mut faces = vec![m];
-    let mut edges = Vec::new();
-    for (i, p) in points.iter().enumerate() {
-        for q in &points[i + 1..] {
-            let e = q - p;
-            if e.norm_squared() > 0.0 {
-                faces.push(m.cross(&e));
-                edges.push(e);
-            }
+    // Coplanar points (to rounding) make a polyhedron of sliver triangles whose normals are
+    // noise; they are the polygon they span. `off_line` is normal to the plane through p0,
+    // `far` and the point farthest off their line.
+    let m = off_line.normalize();
+    let thickness = points
+        .iter()
+        .map(|p| m.dot(&(p - p0)).abs())
+        .fold(0.0, f64::max);
+    if thickness > 1e-9 * scale {
+        if let Some((vertices, triangles)) = solid_hull(points) {
+            let (planes, edges) = polyhedron_features(&vertices, &triangles, &centroid(points));
+            let cloud = PointCloud(vertices.iter().map(point_to_glam).collect());
+            let faces = triangles
+                .iter()
+                .map(|t| t.map(|i| vertices[i as usize]))
+                .collect();
+            return Geometry::Polytope(Box::new(Polytope::new(
+                PolytopeShape::Cloud(cloud),
+                planes,
+                edges,
+                faces,
+            )));
         }
     }
+    // Flat (or too thin for a polyhedron): the polygon's edges and their in-plane normals
+    // are its separating axes. Its corners come from the planar hull of the points, so a
+    // large point set costs O(k log k), not a pair of axes per two points.
+    let v = m.cross(&u);
+    let corners = planar_hull(points, &p0, &u, &v);
+    let level = m.dot(&p0.coords);
+    let mut planes = vec![
+        Plane {
+            normal: m,
+            offset: level,
+        },
+        Plane {
+            normal: -m,
+            offset: -level,
+        },
+    ];
+    let mut edges = Vec::with_capacity(corners.len());
+    for (i, p) in corners.iter().enumerate() {
+        let e = corners[(i + 1) % corners.len()] - p;
+        // The corners run counter-clockwise about m, so e × m points out of the polygon.
+        let out = e.cross(&m);
+        if out.norm_squared() > 0.0 {
+            let normal = out.normalize();
+            planes.push(Plane {
+                normal,
+                offset: normal.dot(&p.coords),
+            });
+            edges.push(EdgeAxis {
+                dir: e,
+                point: *p,
+                faces: [m, -m],
+                outward: normal,
+                exact: true,
+            });
+        }
+    }
+    // The support map also keeps the points farthest off the plane on either side, for a
+    // set that is only nearly flat.
+    let off_plane = |sign: f64| {
+        points
+            .iter()
+            .max_by(|a, b| (sign * (*a - p0).dot(&m)).total_cmp(&(sign * (*b - p0).dot(&m))))
+            .copied()
+            .unwrap_or(p0)
+    };
+    let cloud = corners
+        .iter()
+        .chain(&[off_plane(1.0), off_plane(-1.0)])
+        .map(point_to_glam)
+        .collect();
     Geometry::Polytope(Box::new(Polytope::new(
-        PolytopeShape::Flat(PointCloud(glam)),
-        faces,
+        PolytopeShape::Cloud(PointCloud(cloud)),
+        planes,
         edges,
+        // A fan over the corners: the polygon's two faces are the same triangles.
+        (1..corners.len().saturating_sub(1))
+            .map(|i| [corners[0], corners[i], corners[i + 1]])
+            .collect(),
     )))
+}
+
+/// Vertices and outward triangles (indices into them).
+type Mesh = (Vec<Point3<f64>>, Vec<[u32; 3]>);
+
+/// The vertices and outward triangles of the convex hull of `points` (spanning a volume),
+/// or `None` if quickhull fails.
+///
+/// The points are whitened first (an affine map making their covariance the identity):
+/// parry's quickhull calls a set flat when a covariance eigenvalue falls below 1e-7 of the
+/// unit box, so a plate 1 m wide and 0.1 mm thick would lose its thickness. A hull's
+/// structure does not change under an affine map, and the vertices are returned as the
+/// original points (matched by their whitened bits), so no coordinate is rounded twice.
+fn solid_hull(points: &[Point3<f64>]) -> Option<Mesh> {
+    let c = centroid(points);
+    let cov = points.iter().fold(Matrix3::zeros(), |acc, p| {
+        let d = p - c;
+        acc + d * d.transpose()
+    }) / points.len() as f64;
+    let eig = cov.symmetric_eigen();
+    let top = eig.eigenvalues.max();
+    if top.is_nan() || top <= 0.0 {
+        return None;
+    }
+    let mut axes = eig.eigenvectors;
+    if axes.determinant() < 0.0 {
+        // Keep the orientation, so outward triangles stay outward.
+        axes.column_mut(0).neg_mut();
+    }
+    let mut w = axes.transpose();
+    for (i, mut row) in w.row_iter_mut().enumerate() {
+        row /= eig.eigenvalues[i].max(top * 1e-18).sqrt();
+    }
+    let whitened: Vec<Vector> = points
+        .iter()
+        .map(|p| vector_to_glam(&(w * (p - c))))
+        .collect();
+    let (vertices, triangles) = parry3d_f64::transformation::try_convex_hull(&whitened).ok()?;
+    let key = |v: &Vector| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()];
+    let index: std::collections::HashMap<[u64; 3], usize> = whitened
+        .iter()
+        .enumerate()
+        .map(|(i, v)| (key(v), i))
+        .collect();
+    let originals = vertices
+        .iter()
+        .map(|v| index.get(&key(v)).map(|&i| points[i]))
+        .collect::<Option<Vec<_>>>()?;
+    (triangles.len() >= 4).then_some((originals, triangles))
+}
+
+/// The face planes and edges of the hull with `vertices` and outward `triangles` (its own
+/// frame). Triangles rather than parry's merged faces: merging keeps one triangle's normal
+/// for faces up to ~1e-4 rad apart, which would cost the depth its exactness. An edge
+/// whose two triangles are not both known (rounding can break a hull's topology) is marked
+/// inexact, and its support is searched instead. `inside` is a point strictly inside.
+pub(crate) fn polyhedron_features(
+    points: &[Point3<f64>],
+    triangles: &[[u32; 3]],
+    inside: &Point3<f64>,
+) -> (Vec<Plane>, Vec<EdgeAxis>) {
+    let mut planes = Vec::with_capacity(triangles.len());
+    let mut normals = Vec::with_capacity(triangles.len());
+    // (low vertex, high vertex, triangle) for each side of each triangle.
+    let mut sides: Vec<(u32, u32, usize)> = Vec::with_capacity(3 * triangles.len());
+    for (t, tri) in triangles.iter().enumerate() {
+        let [a, b, c] = tri.map(|i| points[i as usize]);
+        let normal = (b - a).cross(&(c - a)).try_normalize(0.0);
+        if let Some(normal) = normal {
+            let offset = [a, b, c]
+                .iter()
+                .map(|p| normal.dot(&p.coords))
+                .fold(f64::NEG_INFINITY, f64::max);
+            planes.push(Plane { normal, offset });
+        }
+        normals.push(normal);
+        for k in 0..3 {
+            let (v, w) = (tri[k], tri[(k + 1) % 3]);
+            sides.push((v.min(w), v.max(w), t));
+        }
+    }
+    sides.sort_unstable();
+    let mut edges = Vec::with_capacity(sides.len() / 2);
+    let mut k = 0;
+    while k < sides.len() {
+        let (a, b, t1) = sides[k];
+        let run = sides[k..]
+            .iter()
+            .take_while(|s| (s.0, s.1) == (a, b))
+            .count();
+        let t2 = if run == 2 { sides[k + 1].2 } else { t1 };
+        let (pa, pb) = (points[a as usize], points[b as usize]);
+        let (f1, f2) = (normals[t1], normals[t2]);
+        let exact = run == 2 && f1.is_some() && f2.is_some();
+        let faces = [f1.unwrap_or_default(), f2.unwrap_or_default()];
+        edges.push(EdgeAxis {
+            dir: pb - pa,
+            point: pa,
+            faces,
+            // From a point inside to the edge: on the outward side of every supporting
+            // plane through the edge, even where the two faces are nearly opposite.
+            outward: pa - inside,
+            exact,
+        });
+        k += run;
+    }
+    (planes, edges)
+}
+
+/// A point in plane coordinates, with its index.
+type Planar = (f64, f64, usize);
+
+/// One chain of Andrew's monotone chain over `sorted`, appended to `hull`; its last point
+/// is dropped, as it starts the other chain.
+fn half_hull<'a>(hull: &mut Vec<Planar>, sorted: impl Iterator<Item = &'a Planar>) {
+    let cross =
+        |o: &Planar, a: &Planar, b: &Planar| (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0);
+    let floor = hull.len();
+    for p in sorted {
+        while hull.len() >= floor + 2
+            && cross(&hull[hull.len() - 2], &hull[hull.len() - 1], p) <= 0.0
+        {
+            hull.pop();
+        }
+        hull.push(*p);
+    }
+    hull.pop();
+}
+
+/// The corners of the convex hull of `points` projected on the plane through `origin`
+/// spanned by the orthonormal `u`, `v`, in order around it (Andrew's monotone chain). The
+/// corners are the original points, so nothing is lost to the projection.
+fn planar_hull(
+    points: &[Point3<f64>],
+    origin: &Point3<f64>,
+    u: &Vector3<f64>,
+    v: &Vector3<f64>,
+) -> Vec<Point3<f64>> {
+    let mut uv: Vec<Planar> = points
+        .iter()
+        .enumerate()
+        .map(|(i, p)| ((p - origin).dot(u), (p - origin).dot(v), i))
+        .collect();
+    uv.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    let mut hull: Vec<Planar> = Vec::with_capacity(uv.len() + 1);
+    half_hull(&mut hull, uv.iter());
+    half_hull(&mut hull, uv.iter().rev());
+    hull.iter().map(|&(_, _, i)| points[i]).collect()
 }
 
 /// One obstacle of a [`Scene`](super::Scene): its shape, its pose in the world, and cached
@@ -237,34 +470,75 @@ pub struct Obstacle {
     motion: ObstacleMotion,
 }
 
-fn finite_point(p: &Point3<f64>, what: &'static str) -> Result<(), SceneError> {
-    if p.coords.iter().all(|x| x.is_finite()) {
-        Ok(())
-    } else {
+/// The working range of obstacle geometry (m): every coordinate, radius, half extent and
+/// pose translation lies within `±MAX_COORDINATE`.
+///
+/// A distance is a difference of coordinates, so f64 rounds it to about `1e-16` of their
+/// magnitude: at 1e6 m that is 1e-10 m, at 1e10 m already a micrometre, at 1e100 m the
+/// whole arm, and past ~1e154 m squared lengths overflow to NaN. Within the range every
+/// distance is exact to well below a micrometre; beyond it an obstacle is refused
+/// ([`SceneError::OutOfRange`]) rather than answered wrongly. The same bound applies to the
+/// link geometry ([`LinkShape::is_valid`]: capsules and polytopes).
+pub const MAX_COORDINATE: f64 = 1e6;
+
+fn check_value(value: f64, what: &'static str) -> Result<(), SceneError> {
+    if !value.is_finite() {
         Err(SceneError::NonFinite { what })
+    } else if value.abs() > MAX_COORDINATE {
+        Err(SceneError::OutOfRange { what, value })
+    } else {
+        Ok(())
     }
 }
 
+fn finite_point(p: &Point3<f64>, what: &'static str) -> Result<(), SceneError> {
+    p.coords.iter().try_for_each(|&x| check_value(x, what))
+}
+
 fn valid_radius(r: f64, what: &'static str) -> Result<(), SceneError> {
-    if !r.is_finite() {
-        Err(SceneError::NonFinite { what })
-    } else if r < 0.0 {
+    check_value(r, what)?;
+    if r < 0.0 {
         Err(SceneError::Negative { what, value: r })
     } else {
         Ok(())
     }
 }
 
+/// `true` if every component of `pose` is finite.
 pub(crate) fn pose_is_finite(pose: &Isometry3<f64>) -> bool {
     pose.translation.vector.iter().all(|x| x.is_finite())
         && pose.rotation.coords.iter().all(|x| x.is_finite())
 }
 
+/// `Ok` if every component of `pose` is finite and its translation within
+/// [`MAX_COORDINATE`].
+pub(crate) fn check_pose(pose: &Isometry3<f64>) -> Result<(), SceneError> {
+    let t = &pose.translation.vector;
+    if !pose
+        .rotation
+        .coords
+        .iter()
+        .chain(t.iter())
+        .all(|x| x.is_finite())
+    {
+        return Err(SceneError::NonFinite { what: "pose" });
+    }
+    pose.translation
+        .vector
+        .iter()
+        .try_for_each(|&x| check_value(x, "pose translation"))
+}
+
+/// The mean of `points` (non-empty).
+pub(crate) fn centroid(points: &[Point3<f64>]) -> Point3<f64> {
+    let sum = points.iter().fold(Vector3::zeros(), |s, p| s + p.coords);
+    Point3::from(sum / points.len() as f64)
+}
+
 /// A sphere around `points`, centred at their centroid: the centroid lies inside their
 /// convex hull, so it also serves as an interior point of hull obstacles.
 fn bounding_sphere(points: &[Point3<f64>]) -> (Point3<f64>, f64) {
-    let sum = points.iter().fold(Vector3::zeros(), |s, p| s + p.coords);
-    let c = Point3::from(sum / points.len() as f64);
+    let c = centroid(points);
     let r = points.iter().map(|p| (p - c).norm()).fold(0.0, f64::max);
     (c, r)
 }
@@ -277,16 +551,15 @@ impl Obstacle {
     /// * `pose` — the frame's pose in the world.
     ///
     /// # Returns
-    /// The obstacle, or a [`SceneError`] if a number is not finite, a radius or half extent is
-    /// negative, a window has fewer than 2 vertices, or a hull has no point.
+    /// The obstacle, or a [`SceneError`] if a number is not finite or beyond
+    /// [`MAX_COORDINATE`], a radius or half extent is negative, a window has fewer than 2
+    /// vertices, or a hull has no point.
     ///
     /// # Performance
     /// Allocates the world-space buffers (and builds the convex polyhedron of a hull) once;
     /// later pose changes reuse them.
     pub fn new(shape: ObstacleShape, pose: Isometry3<f64>) -> Result<Self, SceneError> {
-        if !pose_is_finite(&pose) {
-            return Err(SceneError::NonFinite { what: "pose" });
-        }
+        check_pose(&pose)?;
         let (geometry, (bound_local, bound_radius)) = match &shape {
             ObstacleShape::Point(p) => {
                 finite_point(p, "point")?;
@@ -340,10 +613,15 @@ impl Obstacle {
                 for h in half_extents.iter() {
                     valid_radius(*h, "box half extent")?;
                 }
-                let axes = box_axes(&UnitQuaternion::identity()).to_vec();
+                let (planes, edges) = box_features(half_extents);
                 let cuboid = PolytopeShape::Cuboid(Cuboid::new(vector_to_glam(half_extents)));
                 (
-                    Geometry::Polytope(Box::new(Polytope::new(cuboid, axes.clone(), axes))),
+                    Geometry::Polytope(Box::new(Polytope::new(
+                        cuboid,
+                        planes.to_vec(),
+                        edges.to_vec(),
+                        box_triangles(half_extents).to_vec(),
+                    ))),
                     (Point3::origin(), half_extents.norm()),
                 )
             }
@@ -549,14 +827,13 @@ impl Obstacle {
 
     fn contact_bare_polytope(&self, link: &LinkPolytope) -> Proximity {
         let center = link.pose() * link.model_center();
+        let bound = (&center, link.bounding_sphere().1);
         let (pose, axes) = (link.parry_pose(), link.axes());
         let around = |core: &Capsule| -> Proximity {
             let p = match link.kind() {
-                PolytopeKind::Cuboid(s) => contact_capsule_polytope(core, s, pose, &center, axes),
-                PolytopeKind::Polyhedron(s) => {
-                    contact_capsule_polytope(core, s, pose, &center, axes)
-                }
-                PolytopeKind::Flat(s) => contact_capsule_polytope(core, s, pose, &center, axes),
+                PolytopeKind::Cuboid(s) => contact_capsule_polytope(core, s, pose, bound, axes),
+                PolytopeKind::Polyhedron(s) => contact_capsule_polytope(core, s, pose, bound, axes),
+                PolytopeKind::Flat(s) => contact_capsule_polytope(core, s, pose, bound, axes),
             };
             swapped(p)
         };
@@ -600,14 +877,11 @@ impl Obstacle {
                 }
                 match (link.kind(), &poly.shape) {
                     (PolytopeKind::Cuboid(l), PolytopeShape::Cuboid(o)) => pair!(l, o),
-                    (PolytopeKind::Cuboid(l), PolytopeShape::Polyhedron(o)) => pair!(l, o),
-                    (PolytopeKind::Cuboid(l), PolytopeShape::Flat(o)) => pair!(l, o),
+                    (PolytopeKind::Cuboid(l), PolytopeShape::Cloud(o)) => pair!(l, o),
                     (PolytopeKind::Polyhedron(l), PolytopeShape::Cuboid(o)) => pair!(l, o),
-                    (PolytopeKind::Polyhedron(l), PolytopeShape::Polyhedron(o)) => pair!(l, o),
-                    (PolytopeKind::Polyhedron(l), PolytopeShape::Flat(o)) => pair!(l, o),
+                    (PolytopeKind::Polyhedron(l), PolytopeShape::Cloud(o)) => pair!(l, o),
                     (PolytopeKind::Flat(l), PolytopeShape::Cuboid(o)) => pair!(l, o),
-                    (PolytopeKind::Flat(l), PolytopeShape::Polyhedron(o)) => pair!(l, o),
-                    (PolytopeKind::Flat(l), PolytopeShape::Flat(o)) => pair!(l, o),
+                    (PolytopeKind::Flat(l), PolytopeShape::Cloud(o)) => pair!(l, o),
                 }
             }
         }
@@ -629,15 +903,15 @@ impl Obstacle {
                 contact_capsule_capsule(link, &world[0], &world[1], local.radius)
             }
             Geometry::Polytope(poly) => {
-                let (pose, center, axes) = (&self.parry_pose, &self.bound_world, poly.axes());
+                let (pose, axes) = (&self.parry_pose, poly.axes());
+                let (center, radius) = (&self.bound_world, self.bound_radius);
                 match &poly.shape {
                     PolytopeShape::Cuboid(s) => {
-                        contact_capsule_polytope(link, s, pose, center, axes)
+                        contact_capsule_polytope(link, s, pose, (center, radius), axes)
                     }
-                    PolytopeShape::Polyhedron(s) => {
-                        contact_capsule_polytope(link, s, pose, center, axes)
+                    PolytopeShape::Cloud(s) => {
+                        contact_capsule_polytope(link, s, pose, (center, radius), axes)
                     }
-                    PolytopeShape::Flat(s) => contact_capsule_polytope(link, s, pose, center, axes),
                 }
             }
         }

@@ -37,6 +37,7 @@ mod oracle;
 mod pc;
 mod problem;
 mod settings;
+mod size;
 mod status;
 
 pub use error::QpError;
@@ -44,6 +45,7 @@ pub use oracle::ClarabelOracle;
 pub use pc::{Certificate, PcSolver, PcStats};
 pub use problem::QpProblem;
 pub use settings::{ClarabelSettings, PcSettings, QpSettings};
+pub use size::{problem_bytes, workspace_bytes, MAX_WORKSPACE_BYTES};
 pub use status::{QpInfo, QpStatus};
 
 /// Which solver a [`QpSolver`] runs.
