@@ -6,11 +6,15 @@
 //!
 //! * the minimum distance and its pair;
 //! * the listed pairs below the cutoff, with and without a cap;
-//! * the same after obstacles move far (a loosened tree) and clouds get new points.
+//! * the same after obstacles move far (a loosened tree) and clouds get new points;
+//!
+//! for capsule links and box links (against clouds measured by an independent box distance).
 
 mod common;
 
-use aloa_core::distance::{DistanceData, LinkShape, Obstacle, ObstacleShape, PairSelection};
+use aloa_core::distance::{
+    DistanceData, LinkPolytope, LinkShape, Obstacle, ObstacleShape, PairSelection,
+};
 use aloa_core::Scene;
 use common::geometry::ref_point_segment;
 use common::Rng;
@@ -94,22 +98,59 @@ fn random_obstacle(rng: &mut Rng) -> Obstacle {
     o.expect("random obstacles are valid")
 }
 
+/// Capsule links, and box links (a URDF `<box>`), some grown by a radius.
 fn random_links(rng: &mut Rng) -> Vec<LinkShape> {
     (0..rng.int(1, 8))
         .map(|_| {
             let a = point(rng, 0.8);
-            let b = a + Vector3::new(rng.normal(), rng.normal(), rng.normal()) * 0.25;
-            LinkShape::capsule(
-                a,
-                b,
-                if rng.chance(0.3) {
+            if rng.chance(0.25) {
+                let pose = Isometry3::from_parts(Translation3::from(a.coords), rotation(rng));
+                let h = Vector3::new(rng.uniform(0.01, 0.15), rng.uniform(0.01, 0.05), 0.03);
+                let radius = if rng.chance(0.5) {
                     0.0
                 } else {
-                    rng.uniform(0.0, 0.06)
-                },
-            )
+                    rng.uniform(0.0, 0.03)
+                };
+                let link = LinkPolytope::cuboid(pose, h).unwrap().with_radius(radius);
+                return LinkShape::Polytope(link);
+            }
+            let b = a + Vector3::new(rng.normal(), rng.normal(), rng.normal()) * 0.25;
+            let radius = if rng.chance(0.3) {
+                0.0
+            } else {
+                rng.uniform(0.0, 0.06)
+            };
+            LinkShape::capsule(a, b, radius)
         })
         .collect()
+}
+
+/// Signed distance from the point `p` to a link: the capsule's axis distance, or the box's
+/// (negative inside: the depth to its nearest face), less the link's radius. Independent of
+/// the library's queries.
+fn link_point_distance(link: &LinkShape, p: &Point3<f64>) -> f64 {
+    match link {
+        LinkShape::Capsule(c) => ref_point_segment(p, &c.a, &c.b) - c.radius,
+        LinkShape::Polytope(b) => {
+            let h = b
+                .half_extents()
+                .expect("the test's polytope links are boxes");
+            let l = b.pose().inverse_transform_point(p);
+            let outside = Vector3::new(
+                (l.x.abs() - h.x).max(0.0),
+                (l.y.abs() - h.y).max(0.0),
+                (l.z.abs() - h.z).max(0.0),
+            );
+            let inside = (h.x - l.x.abs()).min(h.y - l.y.abs()).min(h.z - l.z.abs());
+            let d = if inside > 0.0 {
+                -inside
+            } else {
+                outside.norm()
+            };
+            d - b.radius()
+        }
+        _ => unreachable!("capsules and boxes only"),
+    }
 }
 
 /// One candidate of the brute force: (distance, link, obstacle, point).
@@ -138,21 +179,13 @@ fn brute(
         }
     };
     for (li, link) in links.iter().enumerate() {
-        let cap = link.as_capsule().unwrap();
         for (oi, o) in scene.obstacles().iter().enumerate() {
             if let ObstacleShape::PointCloud { points, radius } = o.shape() {
                 let world: Vec<Point3<f64>> = points.iter().map(|p| o.pose() * p).collect();
                 let mut d: Vec<Cand> = world
                     .iter()
                     .enumerate()
-                    .map(|(k, p)| {
-                        (
-                            ref_point_segment(p, &cap.a, &cap.b) - cap.radius - radius,
-                            li,
-                            oi,
-                            Some(k),
-                        )
-                    })
+                    .map(|(k, p)| (link_point_distance(link, p) - radius, li, oi, Some(k)))
                     .collect();
                 d.sort_by(nearer);
                 if let Some(first) = d.first() {

@@ -298,8 +298,7 @@ impl DistanceData {
         self.taken.clear();
         let suppress = self.selection.cluster_radius;
         for _ in 0..self.selection.pairs_per_cloud {
-            let Some(hit) =
-                obstacle.cloud_nearest(cloud, link, threshold, &self.taken, suppress)
+            let Some(hit) = obstacle.cloud_nearest(cloud, link, threshold, &self.taken, suppress)
             else {
                 break;
             };
@@ -353,13 +352,7 @@ impl DistanceData {
 }
 
 /// The pair of a cloud point.
-fn cloud_pair(
-    li: usize,
-    oi: usize,
-    obstacle: &Obstacle,
-    link: &LinkShape,
-    hit: &CloudHit,
-) -> Pair {
+fn cloud_pair(li: usize, oi: usize, obstacle: &Obstacle, link: &LinkShape, hit: &CloudHit) -> Pair {
     Pair::new(
         li,
         oi,

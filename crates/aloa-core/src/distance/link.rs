@@ -227,8 +227,9 @@ impl LinkBound {
     #[inline]
     pub fn box_lower_bound(&self, aabb: &Aabb) -> f64 {
         let by_box = aabb.gap(&self.shape_box);
-        let by_axis = aabb.segment_lower_bound(&self.a, &self.b, &Aabb::of_segment(&self.a, &self.b))
-            - self.radius;
+        let by_axis =
+            aabb.segment_lower_bound(&self.a, &self.b, &Aabb::of_segment(&self.a, &self.b))
+                - self.radius;
         let lower = by_box.max(by_axis);
         if lower > 0.0 {
             lower

@@ -11,8 +11,13 @@ use super::link_polytope::LinkPolytope;
 
 #[derive(Serialize, Deserialize)]
 enum Model {
-    Box { half_extents: Vector3<f64> },
-    Hull { vertices: Vec<Point3<f64>>, margin: f64 },
+    Box {
+        half_extents: Vector3<f64>,
+    },
+    Hull {
+        vertices: Vec<Point3<f64>>,
+        margin: f64,
+    },
 }
 
 #[derive(Serialize, Deserialize)]

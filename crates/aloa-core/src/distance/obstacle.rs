@@ -9,7 +9,6 @@ use parry3d_f64::shape::{Ball, Capsule as ParryCapsule, ConvexPolyhedron, Cuboid
 
 use super::aabb::Aabb;
 use super::capsule_convex::{box_axes, contact_capsule_polytope, SatAxes};
-use super::segment_point::distance_segment_point;
 use super::capsule_primitive::{
     contact_capsule_ball, contact_capsule_capsule, contact_capsule_point, contact_capsule_polyline,
     contact_capsule_segment,
@@ -23,6 +22,7 @@ use super::link_polytope::{LinkPolytope, PointCloud as FlatPoints, PolytopeKind}
 use super::point_cloud::{CloudHit, PointCloud};
 use super::polytope_polytope::{contact_polytope_polytope, swapped, PlacedPolytope};
 use super::proximity::Proximity;
+use super::segment_point::distance_segment_point;
 
 /// The shape of an obstacle, in the obstacle's own frame (its [`Obstacle::pose`] places it in
 /// the world).
@@ -812,7 +812,9 @@ impl Obstacle {
         suppress: f64,
     ) -> Option<CloudHit> {
         match link {
-            LinkShape::Capsule(c) => cloud.nearest(&self.to_cloud_frame(c), threshold, taken, suppress),
+            LinkShape::Capsule(c) => {
+                cloud.nearest(&self.to_cloud_frame(c), threshold, taken, suppress)
+            }
             LinkShape::Polytope(p) => {
                 let (center, radius) = p.bounding_sphere();
                 let center = self.pose.inverse_transform_point(&center);
@@ -848,7 +850,9 @@ impl Obstacle {
             LinkShape::Capsule(c) => {
                 let local = self.to_cloud_frame(c);
                 let inflate = local.radius + cloud.radius();
-                cloud.point(index, |q| distance_segment_point(&local.a, &local.b, q) - inflate)
+                cloud.point(index, |q| {
+                    distance_segment_point(&local.a, &local.b, q) - inflate
+                })
             }
             LinkShape::Polytope(p) => cloud.point(index, |q| {
                 contact_polytope_ball(p, &(self.pose * q), cloud.radius()).distance

@@ -103,11 +103,7 @@ impl PointCloud {
 
     /// Point `index` (in the order given), at `distance(point)` from the link, if the cloud
     /// has that many points.
-    pub fn point(
-        &self,
-        index: usize,
-        distance: impl Fn(&Point3<f64>) -> f64,
-    ) -> Option<CloudHit> {
+    pub fn point(&self, index: usize, distance: impl Fn(&Point3<f64>) -> f64) -> Option<CloudHit> {
         let p = self.sorted.get(self.bvh.slot_checked(index)?)?;
         Some(CloudHit {
             distance: distance(p),
@@ -170,7 +166,9 @@ impl PointCloud {
                 }
                 let index = self.bvh.order()[pos];
                 if (d < best.0 || index < best.1)
-                    && !taken.iter().any(|t| (p - t).norm_squared() < suppress * suppress)
+                    && !taken
+                        .iter()
+                        .any(|t| (p - t).norm_squared() < suppress * suppress)
                 {
                     best = (d, index, *p);
                 }
