@@ -26,6 +26,7 @@
 //! | [`path`] | desired tip paths with exact derivatives |
 //! | [`sim`] | whole-trajectory simulation and its summary |
 //! | [`scenario`](mod@scenario) | the paper's eight scenarios |
+//! | [`campaign`] | randomised scenes near the free motion, schemes side by side, and their table |
 //! | [`error`] | set-up errors |
 //!
 //! ```
@@ -39,6 +40,7 @@
 //! assert!(summary.collision_intervals.is_empty());
 //! ```
 
+pub mod campaign;
 pub mod controller;
 pub mod distance;
 pub mod error;
@@ -51,6 +53,7 @@ pub mod scenario;
 pub mod scheme;
 pub mod sim;
 
+pub use campaign::{Campaign, CampaignSpec, CampaignTable, RunOutcome, SceneSpec};
 pub use controller::{
     setting, Controller, ControllerSettings, Fallback, Setting, SettingKind, SettingValue,
     StepOutput, StepStatus, SETTINGS,

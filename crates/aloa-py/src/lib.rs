@@ -12,11 +12,13 @@
 //! | `Path` | [`aloa_core::PlanarCurve`], [`aloa_core::WaypointPath`] |
 //! | `simulate`, `Trajectory` | [`aloa_core::simulate`], [`aloa_core::Trajectory`], [`aloa_core::Summary`] |
 //! | `Scenario`, `scenario` | [`aloa_core::Scenario`], [`aloa_core::scenario`] |
+//! | `run_campaign` | [`aloa_core::Campaign`] and its [`aloa_core::CampaignTable`] |
 //!
 //! Classes and exceptions all report the module `aloa`, where users import them from.
 //! numpy float64 arrays in and out ([`convert`]); errors mapped in one place ([`errors`]);
 //! no Rust panic reaches Python (every core call runs under [`errors::guard`]).
 
+mod campaign;
 mod controller;
 mod convert;
 mod errors;
@@ -48,6 +50,7 @@ fn _aloa(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<scene::PyPointCloud>()?;
     m.add_class::<scene::PyScene>()?;
     m.add_class::<scene::PyPair>()?;
+    m.add_class::<scene::PyObstacleTrajectory>()?;
     m.add_class::<controller::PyController>()?;
     m.add_class::<controller::PyStepOutput>()?;
     m.add_class::<qp::PyQpResult>()?;
@@ -59,6 +62,7 @@ fn _aloa(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(robot::_robot_from_state, m)?)?;
     m.add_function(wrap_pyfunction!(path::_path_from_state, m)?)?;
     m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(campaign::run_campaign, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::scenario, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::scenarios, m)?)?;
     m.add("SETTINGS", settings::table(py)?)?;

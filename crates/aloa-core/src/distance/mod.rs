@@ -14,9 +14,12 @@
 //! | item | what it does |
 //! |---|---|
 //! | [`Scene`], [`Obstacle`], [`ObstacleShape`] | the obstacles; [`Scene::paper_window`], [`Scene::paper_point`]; [`Scene::set_pose`] moves one without allocating |
+//! | [`ObstacleMotion`], [`Scene::set_velocity`], [`Scene::set_acceleration`] | how an obstacle moves now (for barriers that anticipate it) |
+//! | [`ObstacleTrajectory`] | an obstacle moving along a line or a circle over a simulation |
 //! | [`DistanceData::compute`] | all pairs of a control step; [`DistanceData::pairs`], [`DistanceData::min_distance`], [`DistanceData::min_pair`] |
 //! | [`LinkShape`], [`Capsule`], [`LinkPolytope`] | the shape of a link (world coordinates once placed): a capsule, or a box / convex hull |
 //! | [`Obstacle::contact`], [`Obstacle::distance`] | one link against one obstacle: the [`Proximity`], or its distance alone |
+//! | [`contact_features`] | the features (vertex, edge, face) carrying a pair's closest points, and how they slide |
 //! | [`contact_capsule_point`], [`contact_capsule_ball`], [`contact_capsule_segment`], [`contact_capsule_capsule`], [`contact_capsule_polyline`] | closed-form capsule queries |
 //! | [`contact_capsule_cuboid`] | capsule against a box (GJK; separating axes when penetrating) |
 //! | [`Obstacle::contact`] on a [`LinkPolytope`] | box / hull link against any obstacle (GJK; separating axes when penetrating) |
@@ -52,7 +55,9 @@ mod capsule_primitive;
 mod convert;
 mod data;
 mod error;
+mod feature;
 mod link;
+mod motion;
 mod link_polytope;
 #[cfg(feature = "serde")]
 mod link_polytope_serde;
@@ -64,6 +69,7 @@ mod scene;
 mod segment_point;
 mod segment_segment;
 pub mod selection;
+mod trajectory;
 
 pub use aabb::Aabb;
 pub use capsule_convex::contact_capsule_cuboid;
@@ -73,7 +79,9 @@ pub use capsule_primitive::{
 };
 pub use data::{DistanceData, Pair};
 pub use error::SceneError;
+pub use feature::{contact_features, ContactFeatures};
 pub use link::{Capsule, LinkShape};
+pub use motion::ObstacleMotion;
 pub use link_polytope::{ConvexModel, LinkPolytope, MAX_HULL_VERTICES};
 pub use obstacle::{Obstacle, ObstacleShape};
 pub use proximity::Proximity;
@@ -83,3 +91,4 @@ pub use segment_segment::{
     closest_points_segment_segment, distance_segment_segment, SegmentSegmentClosest,
 };
 pub use selection::PairSelection;
+pub use trajectory::ObstacleTrajectory;

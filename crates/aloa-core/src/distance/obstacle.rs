@@ -20,6 +20,7 @@ use super::error::SceneError;
 use super::link::{Capsule, LinkShape};
 use super::link_polytope::{LinkPolytope, PointCloud as FlatPoints, PolytopeKind};
 use super::point_cloud::{CloudHit, PointCloud};
+use super::motion::ObstacleMotion;
 use super::polytope_polytope::{contact_polytope_polytope, swapped, PlacedPolytope};
 use super::proximity::Proximity;
 use super::segment_point::distance_segment_point;
@@ -253,6 +254,8 @@ pub struct Obstacle {
     bound_world: Point3<f64>,
     /// Contains the obstacle, world coordinates (for the broad phase).
     world_aabb: Aabb,
+    /// How the obstacle moves now (the `cbf` scheme anticipates it).
+    motion: ObstacleMotion,
 }
 
 impl Clone for Obstacle {
@@ -273,6 +276,7 @@ impl Clone for Obstacle {
             bound_radius: self.bound_radius,
             bound_world: self.bound_world,
             world_aabb: self.world_aabb,
+            motion: self.motion,
         }
     }
 }
@@ -443,6 +447,7 @@ impl Obstacle {
             bound_radius,
             bound_world: bound_local,
             world_aabb: Aabb::EMPTY,
+            motion: ObstacleMotion::default(),
         };
         obstacle.update_world();
         Ok(obstacle)
@@ -524,6 +529,30 @@ impl Obstacle {
     /// The pose of the obstacle's frame in the world.
     pub fn pose(&self) -> &Isometry3<f64> {
         &self.pose
+    }
+
+    /// How the obstacle moves now (at rest unless set by
+    /// [`Scene::set_velocity`](super::Scene::set_velocity) /
+    /// [`Scene::set_acceleration`](super::Scene::set_acceleration)).
+    pub fn motion(&self) -> &ObstacleMotion {
+        &self.motion
+    }
+
+    /// Velocity of the world point `p` moving with the obstacle.
+    pub fn point_velocity(&self, p: &Point3<f64>) -> Vector3<f64> {
+        self.motion
+            .point_velocity(&Point3::from(self.pose.translation.vector), p)
+    }
+
+    /// Acceleration of the world point `p` moving with the obstacle.
+    pub fn point_acceleration(&self, p: &Point3<f64>) -> Vector3<f64> {
+        self.motion
+            .point_acceleration(&Point3::from(self.pose.translation.vector), p)
+    }
+
+    /// Sets the motion; the caller has checked that it is finite.
+    pub(crate) fn set_motion_unchecked(&mut self, motion: ObstacleMotion) {
+        self.motion = motion;
     }
 
     /// A sphere containing the obstacle, world coordinates: `(centre, radius)`.

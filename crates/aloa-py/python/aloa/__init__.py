@@ -34,6 +34,7 @@ from ._aloa import (
     Controller,
     ConvexHull,
     Obstacle,
+    ObstacleTrajectory,
     Pair,
     Path,
     Point,
@@ -56,6 +57,7 @@ from ._aloa import (
     simulate,
     solve_qp,
 )
+from ._campaign import campaign
 
 __all__ = [
     "SETTINGS",
@@ -66,6 +68,7 @@ __all__ = [
     "Controller",
     "ConvexHull",
     "Obstacle",
+    "ObstacleTrajectory",
     "Pair",
     "Path",
     "Point",
@@ -83,6 +86,7 @@ __all__ = [
     "UrdfWarning",
     "Window",
     "__version__",
+    "campaign",
     "paths",
     "scenario",
     "scenarios",

@@ -15,8 +15,16 @@ SETTINGS: list[SettingInfo]
 _F = npt.NDArray[np.float64]
 _U = npt.NDArray[np.uint32]
 StatusName = Literal[
-    "solved", "relaxed", "max_iterations", "max_time", "infeasible", "numerical_error",
+    "solved",
+    "relaxed",
+    "max_iterations",
+    "max_time",
+    "infeasible",
+    "numerical_error",
     "invalid_input",
+    "tracking_relaxed",
+    "barrier_relaxed",
+    "limit_recovery",
 ]
 QpStatusName = Literal["solved", "max_iterations", "max_time", "infeasible", "numerical_error"]
 
@@ -40,7 +48,7 @@ class ChainJoint(TypedDict):
     offset: float
 
 # --- generated from aloa.SETTINGS (python tests/python/test_stub.py --write) ---
-SchemeName = Literal["aloa", "man"]
+SchemeName = Literal["cbf", "aloa", "man"]
 SolverName = Literal["pc", "clarabel"]
 
 class Settings(TypedDict, total=False):
@@ -61,6 +69,12 @@ class Settings(TypedDict, total=False):
     max_rows: int  # most obstacle rows per QP, each link's nearest first (64)
     pairs_per_cloud: int  # pairs of one link with one point cloud (1)
     cluster_radius: float  # least distance between one link's cloud points, m (0.05)
+    dt: float  # cbf: the control period it plans over, s (simulate sets it) (0.001)
+    barrier_rate: float  # cbf: how fast a pair's braking margin may shrink, 1/s (10)
+    brake_fraction: float  # cbf: share of the acceleration limits braking plans with (0.5)
+    barrier_margin: float  # cbf: distance kept above d_inner, m (0.001)
+    damping: float  # cbf: null-space damping of joint velocities, 1/s (4)
+    posture: float  # cbf: null-space pull towards the home posture, 1/s^2 (4)
 # --- end of the generated block ---
 
 class SettingInfo(TypedDict):
@@ -241,6 +255,10 @@ class Obstacle:
         "point", "segment", "window", "sphere", "box", "capsule", "convex_hull", "points"
     ]: ...
     @property
+    def velocity(self) -> tuple[_F, _F]: ...
+    @property
+    def acceleration(self) -> tuple[_F, _F]: ...
+    @property
     def pose(self) -> _F:
         """4x4 homogeneous transform of the obstacle's frame."""
     def shape(self) -> dict[str, Any]:
@@ -340,6 +358,12 @@ class Scene:
     def set_pose(self, index: int, pose: npt.ArrayLike) -> None: ...
     def set_points(self, index: int, points: npt.ArrayLike) -> None:
         """New points (k, 3) for point cloud `index`, in the cloud's frame."""
+    def set_velocity(
+        self, index: int, linear: npt.ArrayLike, angular: npt.ArrayLike | None = None
+    ) -> None: ...
+    def set_acceleration(
+        self, index: int, linear: npt.ArrayLike, angular: npt.ArrayLike | None = None
+    ) -> None: ...
     def distances(self, robot: Robot, q: npt.ArrayLike, cutoff: float = ...) -> list[Pair]: ...
     def min_distance(self, robot: Robot, q: npt.ArrayLike) -> float: ...
 
@@ -359,6 +383,12 @@ class StepOutput:
     def min_distance(self) -> float: ...
     @property
     def tracking_error(self) -> float: ...
+    @property
+    def recovering_joints(self) -> int: ...
+    @property
+    def barrier_margin(self) -> float: ...
+    @property
+    def barrier_violation(self) -> float: ...
 
 @final
 class Controller:
@@ -566,6 +596,8 @@ class Trajectory:
     @property
     def active_pairs(self) -> _U: ...
     @property
+    def obstacle_poses(self) -> _F | None: ...
+    @property
     def status(self) -> list[StatusName]: ...
     @property
     def robot(self) -> Robot: ...
@@ -591,8 +623,39 @@ def simulate(
     dq0: npt.ArrayLike | None = None,
     solver: SolverName | None = None,
     progress: Callable[[int, int], object] | None = None,
+    obstacle_trajectories: dict[int, ObstacleTrajectory] | None = None,
     **settings: Unpack[Settings],
 ) -> Trajectory: ...
+
+@final
+class ObstacleTrajectory:
+    """How an obstacle moves over a simulation: along a line or around a circle."""
+
+    @staticmethod
+    def line(velocity: npt.ArrayLike) -> ObstacleTrajectory: ...
+    @staticmethod
+    def circle(
+        center: npt.ArrayLike, axis: npt.ArrayLike, angular_speed: float
+    ) -> ObstacleTrajectory: ...
+    def pose_at(self, start: npt.ArrayLike, t: float) -> _F: ...
+
+def run_campaign(
+    robot: Robot,
+    scenes: int = 500,
+    seed: int = 0,
+    schemes: Sequence[str] | None = None,
+    dt: float = 0.01,
+    paths: Sequence[str | Path] | None = None,
+    duration: float | None = None,
+    spheres: tuple[int, int] | None = None,
+    radius: tuple[float, float] | None = None,
+    clearance: tuple[float, float] | None = None,
+    start_clearance: float | None = None,
+    progress: Callable[[int, int], object] | None = None,
+    solver: SolverName | None = None,
+    **settings: Any,
+) -> dict[str, Any]:
+    """A randomised campaign (see ``aloa.campaign``, which adds the progress bar)."""
 
 @final
 class Scenario:

@@ -1,0 +1,322 @@
+//! The `cbf` scheme's step: the three levels of [`assemble`](crate::scheme::assemble) tried
+//! in order.
+//!
+//! 1. `solved`: tracking exact, every barrier row and bound kept;
+//! 2. `tracking_relaxed`: the first level has no solution; tracking as close as the rows and
+//!    bounds allow (skipped without a solve when one row alone cannot be met within the
+//!    bounds, which makes it infeasible);
+//! 3. `barrier_relaxed`: the rows and bounds together have no solution; the least uniform
+//!    violation of the rows within the bounds, then tracking as close as the rows relaxed by
+//!    that much allow.
+//!
+//! A joint outside its viable set turns a solved level's status into `limit_recovery`.
+//! There is no braking that ignores the obstacles: if even the third level is not solved
+//! (the solver's cap), the command is the corner of the bounds that pushes hardest out of
+//! the violated rows (`max_iterations`).
+
+use super::{ControllerSettings, StepOutput, StepStatus};
+use crate::error::AloaError;
+use crate::kinematics::KinematicsData;
+use crate::qp::{QpProblem, QpSolver, QpStatus};
+use crate::robot::Robot;
+use crate::scheme::{
+    assemble_cbf, assemble_least_violation, assemble_relaxed, SchemeData, StepInput,
+};
+use nalgebra::DVector;
+
+/// `ε` of the least-violation stage: the weight of `|ddq − x_ref|²` against the violation's
+/// square, small so that the violation is minimised first (to `O(ε)`).
+const VIOLATION_EPSILON: f64 = 1e-6;
+
+/// The `cbf` scheme's buffers and solvers, sized once.
+#[derive(Clone, Debug)]
+pub(crate) struct CbfWorkspace {
+    data: SchemeData,
+    tracked: QpProblem,
+    tracked_solver: QpSolver,
+    relaxed: QpProblem,
+    relaxed_solver: QpSolver,
+    violation: QpProblem,
+    violation_solver: QpSolver,
+    /// The fallback's push direction.
+    direction: DVector<f64>,
+    /// The kinematics at the middle of the period, and the last command (eq. 6 at the
+    /// middle is predicted with it).
+    predicted: KinematicsData,
+    last_ddq: DVector<f64>,
+}
+
+impl CbfWorkspace {
+    /// Buffers for `robot` against up to `max_rows` pairs.
+    ///
+    /// # Errors
+    /// [`AloaError::InvalidSetting`] naming the joints without finite acceleration limits
+    /// and how to give them (the viable bounds and the barrier's braking need them), and the
+    /// solvers' set-up errors.
+    pub fn new(
+        robot: &Robot,
+        max_rows: usize,
+        settings: &ControllerSettings,
+    ) -> Result<Self, AloaError> {
+        robot.require_finite_acceleration_limits("cbf")?;
+        let n = robot.dof();
+        let solver = |vars: usize, m_eq: usize| {
+            QpSolver::new(settings.solver, vars, m_eq, max_rows, settings.qp)
+                .map_err(AloaError::from)
+        };
+        Ok(Self {
+            data: SchemeData::new(n),
+            tracked: QpProblem::new(n, 3, max_rows),
+            tracked_solver: solver(n, 3)?,
+            relaxed: QpProblem::new(n + 3, 3, max_rows),
+            relaxed_solver: solver(n + 3, 3)?,
+            violation: QpProblem::new(n + 1, 0, max_rows),
+            violation_solver: solver(n + 1, 0)?,
+            direction: DVector::zeros(n),
+            predicted: KinematicsData::new(robot),
+            last_ddq: DVector::zeros(n),
+        })
+    }
+
+    /// The first level's QP of the last step.
+    pub fn last_qp(&self) -> &QpProblem {
+        &self.tracked
+    }
+
+    /// Forgets the solvers' warm starts and the last command.
+    pub fn reset(&mut self) {
+        self.last_ddq.fill(0.0);
+        self.tracked_solver.reset();
+        self.relaxed_solver.reset();
+        self.violation_solver.reset();
+    }
+
+    /// One step: writes the command into `ddq` and the outcome into `out`.
+    pub fn step(
+        &mut self,
+        input: &StepInput<'_>,
+        settings: &ControllerSettings,
+        out: &mut StepOutput,
+        ddq: &mut DVector<f64>,
+    ) {
+        self.levels(input, settings, out, ddq);
+        self.last_ddq.copy_from(ddq);
+    }
+
+    /// The three levels (module documentation).
+    fn levels(
+        &mut self,
+        input: &StepInput<'_>,
+        settings: &ControllerSettings,
+        out: &mut StepOutput,
+        ddq: &mut DVector<f64>,
+    ) {
+        let n = input.robot.dof();
+        let assembled = assemble_cbf(
+            &settings.coefficients,
+            &settings.cbf,
+            settings.dt,
+            input,
+            self.last_ddq.as_view(),
+            &mut self.predicted,
+            &mut self.data,
+            &mut self.tracked,
+        );
+        let recovering = match assembled {
+            Ok(a) => {
+                out.active_pairs = a.rows;
+                out.barrier_margin = a.min_margin;
+                out.recovering_joints = a.recovering as u32;
+                a.recovering
+            }
+            Err(_) => {
+                // Pairs from another scene or geometry: a broken set-up, never a command
+                // that ignores the obstacles.
+                out.status = StepStatus::NumericalError;
+                self.hold_within_bounds(ddq);
+                return;
+            }
+        };
+
+        // Level 1: tracking exact.
+        let info = self.tracked_solver.solve(&self.tracked);
+        out.iterations = info.iterations;
+        out.residual = info.residual;
+        let mut last = info.status;
+        if info.status.is_solved() && self.accept(Level::Tracked, n, ddq) {
+            out.status = level_status(StepStatus::Solved, recovering);
+            return;
+        }
+        // Level 2: tracking relaxed, rows and bounds kept.
+        if !self.some_row_unreachable()
+            && assemble_relaxed(
+                &self.tracked,
+                settings.relax_weight,
+                &mut self.data,
+                &mut self.relaxed,
+            )
+            .is_ok()
+        {
+            let info = self.relaxed_solver.solve(&self.relaxed);
+            out.iterations += info.iterations;
+            out.residual = info.residual;
+            last = info.status;
+            if info.status.is_solved() && self.accept(Level::Relaxed, n, ddq) {
+                out.status = level_status(StepStatus::TrackingRelaxed, recovering);
+                return;
+            }
+        }
+        // Level 3: the least violation of the rows within the bounds, then tracking with the
+        // rows relaxed by that much. (Without rows there is nothing to relax: the second
+        // level failed in the solver, not for want of a motion.)
+        if self.tracked.n_ineq > 0 && self.least_violation(settings, out, n, ddq) {
+            out.status = StepStatus::BarrierRelaxed;
+            return;
+        }
+        // Not solved within the solver's cap (or its arithmetic broke down): the corner of
+        // the bounds that pushes hardest out of the violated rows, the reference clipped into
+        // the bounds where no row pulls.
+        out.status = match last {
+            QpStatus::NumericalError => StepStatus::NumericalError,
+            QpStatus::MaxTime => StepStatus::MaxTime,
+            _ => StepStatus::MaxIterations,
+        };
+        self.push_out_of_rows(ddq);
+    }
+
+    /// Level 3; `true` (and `ddq` set) if solved.
+    fn least_violation(
+        &mut self,
+        settings: &ControllerSettings,
+        out: &mut StepOutput,
+        n: usize,
+        ddq: &mut DVector<f64>,
+    ) -> bool {
+        if assemble_least_violation(
+            &self.tracked,
+            VIOLATION_EPSILON,
+            &mut self.data,
+            &mut self.violation,
+        )
+        .is_err()
+        {
+            return false;
+        }
+        let info = self.violation_solver.solve(&self.violation);
+        out.iterations += info.iterations;
+        out.residual = info.residual;
+        let t = self.violation_solver.x()[n];
+        if !(info.status.is_solved() && t.is_finite()) {
+            return false;
+        }
+        out.barrier_violation = t;
+        if assemble_relaxed(
+            &self.tracked,
+            settings.relax_weight,
+            &mut self.data,
+            &mut self.relaxed,
+        )
+        .is_ok()
+        {
+            // A hair more than t: the relaxed rows must stay feasible after rounding.
+            let slack = t * (1.0 + 1e-9) + 1e-12;
+            for k in 0..self.relaxed.n_ineq {
+                self.relaxed.b[k] += slack;
+            }
+            let info = self.relaxed_solver.solve(&self.relaxed);
+            out.iterations += info.iterations;
+            out.residual = info.residual;
+            if info.status.is_solved() && self.accept(Level::Relaxed, n, ddq) {
+                return true;
+            }
+        }
+        // The first stage's command meets the same relaxed rows, without tracking.
+        self.accept(Level::Violation, n, ddq)
+    }
+
+    /// Takes a level's `x[..n]` as the command if it is finite (clipped into the bounds,
+    /// which an interior-point solver meets only to its tolerance).
+    fn accept(&self, level: Level, n: usize, ddq: &mut DVector<f64>) -> bool {
+        let solver = match level {
+            Level::Tracked => &self.tracked_solver,
+            Level::Relaxed => &self.relaxed_solver,
+            Level::Violation => &self.violation_solver,
+        };
+        let x = &solver.x()[..n];
+        if !x.iter().all(|v| v.is_finite()) {
+            return false;
+        }
+        ddq.copy_from_slice(x);
+        self.clip(ddq);
+        true
+    }
+
+    fn clip(&self, ddq: &mut DVector<f64>) {
+        let qp = &self.tracked;
+        for i in 0..ddq.len() {
+            ddq[i] = ddq[i].clamp(qp.lower[i], qp.upper[i]);
+        }
+    }
+
+    /// The point of the bounds nearest to zero acceleration.
+    fn hold_within_bounds(&self, ddq: &mut DVector<f64>) {
+        ddq.fill(0.0);
+        self.clip(ddq);
+    }
+
+    /// `true` if some barrier row cannot be met anywhere within the bounds (a sufficient
+    /// condition for the hard level to be infeasible, exact for a single row).
+    fn some_row_unreachable(&self) -> bool {
+        let qp = &self.tracked;
+        (0..qp.n_ineq).any(|k| {
+            // min over the box of A_k·x > b_k
+            let lowest: f64 = (0..qp.n())
+                .map(|i| (qp.A[(k, i)] * qp.lower[i]).min(qp.A[(k, i)] * qp.upper[i]))
+                .sum();
+            lowest > qp.b[k]
+        })
+    }
+
+    /// The corner of the bounds that serves the violated rows best: each joint at the bound
+    /// its weighted row gradients point to (weights: each row's violation at the reference
+    /// clipped into the bounds), the others at the clipped reference.
+    fn push_out_of_rows(&mut self, ddq: &mut DVector<f64>) {
+        let qp = &self.tracked;
+        let n = ddq.len();
+        for i in 0..n {
+            ddq[i] = self.data.reference()[i].clamp(qp.lower[i], qp.upper[i]);
+        }
+        self.direction.fill(0.0);
+        for k in 0..qp.n_ineq {
+            let lhs: f64 = (0..n).map(|i| qp.A[(k, i)] * ddq[i]).sum();
+            let violation = (lhs - qp.b[k]).max(0.0);
+            for (i, c) in self.direction.iter_mut().enumerate() {
+                *c -= violation * qp.A[(k, i)];
+            }
+        }
+        for (i, &c) in self.direction.iter().enumerate() {
+            if c > 0.0 {
+                ddq[i] = qp.upper[i];
+            } else if c < 0.0 {
+                ddq[i] = qp.lower[i];
+            }
+        }
+    }
+}
+
+/// Which level's solver a command comes from.
+#[derive(Copy, Clone)]
+enum Level {
+    Tracked,
+    Relaxed,
+    Violation,
+}
+
+/// A solved level's status, or [`StepStatus::LimitRecovery`] while a joint is brought back.
+fn level_status(level: StepStatus, recovering: usize) -> StepStatus {
+    if recovering > 0 {
+        StepStatus::LimitRecovery
+    } else {
+        level
+    }
+}

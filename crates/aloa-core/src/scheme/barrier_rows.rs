@@ -1,0 +1,121 @@
+//! The `cbf` scheme's barrier rows for every pair that can bind, pushed into the QP.
+//!
+//! For each link–obstacle pair: its [`contact_features`], its [`distance_dynamics`]
+//! (`d̈ = g·ddq + bias`), the pair's authority `Σ|g_i|·A_i`, the [`barrier_threshold`]
+//! `d̈ ≥ a*`, and — if that can bind within the joint bounds — the row
+//! `−g·ddq ≤ bias − a*`, keyed like eq. 4/5's rows ([`pair_key`]).
+
+use super::assemble::StepInput;
+use super::barrier::barrier_threshold;
+use super::distance_dynamics::distance_dynamics;
+use super::obstacle::pair_key;
+use super::settings::CbfSettings;
+use crate::distance::contact_features;
+use crate::error::AloaError;
+use crate::qp::QpProblem;
+use nalgebra::{DVector, Matrix3xX};
+
+/// What [`push_barrier_rows`] found.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct BarrierSummary {
+    /// Rows pushed.
+    pub rows: usize,
+    /// The smallest braking-aware margin `h` over all pairs (m); `∞` without pairs.
+    pub min_margin: f64,
+}
+
+/// Pushes one row per pair of `input.pairs` whose barrier can bind within the bounds
+/// `lower ≤ ddq ≤ upper` (module documentation).
+///
+/// # Arguments
+/// * `input` — the step; its `pairs` are every pair (the rows select themselves), its
+///   `placed` shapes and `scene` those the pairs were computed for.
+/// * `lower`, `upper` — this step's joint bounds (the viable bounds).
+/// * `d_safe` — the distance to keep (m), `d_inner + barrier_margin`.
+/// * `settings`, `dt` — `γ`, `κ`, and the control period (s).
+/// * `jacobian` — a 3×n buffer; `gradient` — n entries.
+/// * `qp` — receives the rows (after the ones it has).
+///
+/// # Errors
+/// [`AloaError::IndexOutOfRange`] for a pair whose link or obstacle is not in the step's
+/// shapes or scene, and the QP's error if it has no room left for a row; the rows pushed
+/// before stay.
+///
+/// # Performance
+/// O(n) per pair (one point Jacobian); no allocation.
+#[allow(clippy::too_many_arguments)]
+pub fn push_barrier_rows(
+    input: &StepInput<'_>,
+    lower: &DVector<f64>,
+    upper: &DVector<f64>,
+    d_safe: f64,
+    settings: &CbfSettings,
+    dt: f64,
+    jacobian: &mut Matrix3xX<f64>,
+    gradient: &mut [f64],
+    qp: &mut QpProblem,
+) -> Result<BarrierSummary, AloaError> {
+    let limits = input.robot.limits();
+    let n_obstacles = input.scene.len();
+    let mut summary = BarrierSummary {
+        rows: 0,
+        min_margin: f64::INFINITY,
+    };
+    for pair in input.pairs {
+        let (&body, link) = input
+            .links
+            .bodies()
+            .get(pair.link)
+            .zip(input.placed.get(pair.link))
+            .ok_or(AloaError::IndexOutOfRange {
+                what: "pair link",
+                index: pair.link,
+                len: input.links.len().min(input.placed.len()),
+            })?;
+        let obstacle =
+            input
+                .scene
+                .obstacles()
+                .get(pair.obstacle)
+                .ok_or(AloaError::IndexOutOfRange {
+                    what: "pair obstacle",
+                    index: pair.obstacle,
+                    len: n_obstacles,
+                })?;
+        let p = &pair.proximity;
+        let features =
+            contact_features(link, obstacle, &p.link_point, &p.obstacle_point, &p.normal);
+        let rate = distance_dynamics(
+            input.robot,
+            input.kin,
+            body,
+            &features,
+            &p.normal,
+            p.distance,
+            obstacle,
+            jacobian,
+            gradient,
+        );
+        let mut authority = 0.0;
+        let mut lowest = rate.bias;
+        for (i, &g) in gradient.iter().enumerate() {
+            authority += g.abs() * limits.ddq_max[i].min(-limits.ddq_min[i]);
+            lowest += (g * lower[i]).min(g * upper[i]);
+        }
+        let bound = barrier_threshold(settings, d_safe, &rate, authority, dt);
+        summary.min_margin = summary.min_margin.min(bound.margin);
+        if lowest >= bound.min_accel {
+            continue; // cannot bind within the bounds
+        }
+        for g in gradient.iter_mut() {
+            *g = -*g;
+        }
+        qp.push_inequality(
+            gradient,
+            rate.bias - bound.min_accel,
+            pair_key(pair, n_obstacles),
+        )?;
+        summary.rows += 1;
+    }
+    Ok(summary)
+}
