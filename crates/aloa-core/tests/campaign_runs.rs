@@ -152,3 +152,63 @@ fn run_all_stops_when_asked_and_keeps_what_finished() {
     assert!(r.interrupted);
     assert_eq!(r.outcomes.len(), 3);
 }
+
+fn without_wall_time(outcomes: &[aloa_core::RunOutcome]) -> Vec<aloa_core::RunOutcome> {
+    outcomes
+        .iter()
+        .map(|o| aloa_core::RunOutcome {
+            wall_time: 0.0,
+            ..*o
+        })
+        .collect()
+}
+
+#[test]
+fn run_parallel_gives_the_serial_records_in_the_serial_order() {
+    let c = Campaign::new(spec(6, 5)).unwrap();
+    let serial = c.run_all(None).unwrap();
+    let mut calls = 0;
+    let mut count = |done: usize, total: usize| {
+        assert!(done <= total && total == 12);
+        calls += 1;
+        std::ops::ControlFlow::Continue(())
+    };
+    for workers in [1, 2, 3] {
+        let parallel = c.run_parallel(workers, Some(&mut count)).unwrap();
+        assert!(!parallel.interrupted);
+        assert_eq!(
+            without_wall_time(&parallel.outcomes),
+            without_wall_time(&serial.outcomes),
+            "{workers} workers"
+        );
+    }
+    assert!(calls >= 3 * 12, "progress after every run");
+}
+
+#[test]
+fn run_parallel_stops_when_asked_and_keeps_what_finished() {
+    let c = Campaign::new(spec(8, 2)).unwrap();
+    let mut stop_at_three = |done: usize, _total: usize| {
+        if done >= 3 {
+            std::ops::ControlFlow::Break(())
+        } else {
+            std::ops::ControlFlow::Continue(())
+        }
+    };
+    let r = c.run_parallel(2, Some(&mut stop_at_three)).unwrap();
+    assert!(r.interrupted);
+    // The runs under way when it stopped finish too: at most one more per worker.
+    assert!((3..=5).contains(&r.outcomes.len()), "{}", r.outcomes.len());
+    // Each kept run is the serial record of the same (scene, scheme), in order.
+    let schemes = &c.spec().schemes;
+    let order = |o: &aloa_core::RunOutcome| {
+        o.scene * schemes.len() + schemes.iter().position(|&s| s == o.scheme).unwrap()
+    };
+    for pair in r.outcomes.windows(2) {
+        assert!(order(&pair[0]) < order(&pair[1]));
+    }
+    for o in &r.outcomes {
+        let again = c.run(o.scheme, o.scene).unwrap();
+        assert_eq!(without_wall_time(&[*o]), without_wall_time(&[again]));
+    }
+}

@@ -10,6 +10,7 @@
 //! | [`Campaign::scene`] | scene `i`: 1–3 spheres near the free motion, some cutting into it, a clear start ([`scenes`]) |
 //! | [`Campaign::run`] | one run: a pure function of the spec, the scheme and the scene index ([`RunOutcome`]) |
 //! | [`Campaign::run_all`] | every scene under every scheme, with progress and interruption |
+//! | [`Campaign::run_parallel`] | the same on a pool of threads: the same records |
 //! | [`CampaignTable`] | the per-scheme table ([`table`]) |
 //!
 //! A run depends only on `(spec, scheme, scene index)` — the free motions it uses are
@@ -39,8 +40,16 @@ use crate::scheme::Scheme;
 use crate::sim::{simulate, SimOptions};
 use crate::KinematicsData;
 use nalgebra::DVector;
+use rayon::prelude::*;
 use std::ops::ControlFlow;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
 use std::sync::Arc;
+use std::time::Duration;
+
+/// How often [`Campaign::run_parallel`] calls its progress callback while no run finishes
+/// (so that a caller can stop it promptly).
+pub const PROGRESS_TICK: Duration = Duration::from_millis(100);
 
 /// A path of a campaign, with a name for the records.
 #[derive(Clone)]
@@ -289,6 +298,88 @@ impl Campaign {
             }
         }
         Ok(result)
+    }
+
+    /// Every scene under every scheme on a pool of `workers` threads (`0`: one per core):
+    /// the records of [`run_all`](Self::run_all), bit for bit but for
+    /// [`RunOutcome::wall_time`], in the same (scene, scheme) order — each run is a pure
+    /// function of the spec, its scheme and its scene.
+    ///
+    /// `progress(done, total)` runs on the calling thread, after every run and at least every
+    /// [`PROGRESS_TICK`] (the same `done` may come again); `ControlFlow::Break` stops the
+    /// campaign: no new run starts, the ones under way finish, and the result keeps every
+    /// run that finished (then not a prefix of the order: some later runs may be done
+    /// before earlier ones).
+    ///
+    /// # Errors
+    /// A pool that cannot be built, or a run that cannot start (see [`run`](Self::run)):
+    /// the failing run first in the order; no new run starts after a failure.
+    pub fn run_parallel(
+        &self,
+        workers: usize,
+        mut progress: Option<&mut dyn FnMut(usize, usize) -> ControlFlow<()>>,
+    ) -> Result<CampaignResult, AloaError> {
+        let schemes = &self.spec.schemes;
+        let total = self.spec.scenes * schemes.len();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(workers)
+            .build()
+            .map_err(|e| AloaError::InvalidSetting {
+                name: "workers",
+                reason: format!("cannot start a pool of {workers} threads: {e}"),
+            })?;
+        let stop = AtomicBool::new(false);
+        let mut slots: Vec<Option<RunOutcome>> = vec![None; total];
+        let mut first_error: Option<(usize, AloaError)> = None;
+        let mut done = 0;
+        let mut interrupted = false;
+        let (tx, rx) = mpsc::channel::<(usize, Result<RunOutcome, AloaError>)>();
+        std::thread::scope(|scope| {
+            let stop = &stop;
+            scope.spawn(move || {
+                pool.install(|| {
+                    (0..total).into_par_iter().for_each_with(tx, |tx, k| {
+                        if stop.load(Ordering::Relaxed) {
+                            return;
+                        }
+                        let run = self.run(schemes[k % schemes.len()], k / schemes.len());
+                        // The receiver outlives the pool: a send cannot fail.
+                        let _ = tx.send((k, run));
+                    });
+                });
+            });
+            loop {
+                match rx.recv_timeout(PROGRESS_TICK) {
+                    Ok((k, Ok(outcome))) => {
+                        slots[k] = Some(outcome);
+                        done += 1;
+                    }
+                    Ok((k, Err(e))) => {
+                        stop.store(true, Ordering::Relaxed);
+                        if first_error.as_ref().is_none_or(|(j, _)| k < *j) {
+                            first_error = Some((k, e));
+                        }
+                        continue;
+                    }
+                    Err(mpsc::RecvTimeoutError::Timeout) => {}
+                    Err(mpsc::RecvTimeoutError::Disconnected) => break,
+                }
+                if let Some(cb) = progress.as_mut() {
+                    if !stop.load(Ordering::Relaxed) && cb(done, total).is_break() {
+                        stop.store(true, Ordering::Relaxed);
+                        interrupted = true;
+                    }
+                }
+            }
+        });
+        if let Some((_, e)) = first_error {
+            return Err(e);
+        }
+        let outcomes: Vec<RunOutcome> = slots.into_iter().flatten().collect();
+        Ok(CampaignResult {
+            interrupted: interrupted && outcomes.len() < total,
+            outcomes,
+        })
     }
 
     /// The table of `outcomes` (e.g. from [`run_all`](Self::run_all)).

@@ -19,8 +19,8 @@ use super::convert::{
 use super::error::SceneError;
 use super::link::{Capsule, LinkShape};
 use super::link_polytope::{LinkPolytope, PointCloud as FlatPoints, PolytopeKind};
-use super::point_cloud::{CloudHit, PointCloud};
 use super::motion::ObstacleMotion;
+use super::point_cloud::{CloudHit, PointCloud};
 use super::polytope_polytope::{contact_polytope_polytope, swapped, PlacedPolytope};
 use super::proximity::Proximity;
 use super::segment_point::distance_segment_point;
