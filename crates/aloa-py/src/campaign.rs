@@ -2,11 +2,11 @@
 //! and returns its table and per-run records as plain Python data. The package's
 //! `aloa.campaign` adds the progress bar.
 
-use crate::settings::settings_from;
 use crate::convert::scalar;
 use crate::errors::{catch, from_core, guard, internal, value_error};
 use crate::path::PyPath;
 use crate::robot::PyRobot;
+use crate::settings::{settings_dict, settings_from};
 use aloa_core::campaign::scenes::sphere_list;
 use aloa_core::campaign::{CampaignPath, CampaignSpec, RunOutcome, SceneSpec, SchemeStats};
 use aloa_core::{Campaign, ControllerSettings, LinkGeometry, StepStatus};
@@ -83,9 +83,11 @@ fn run_dict<'py>(
 
 /// Runs a randomised campaign (see `aloa.campaign`); `progress(done, total)` is called after
 /// every run. Ctrl-C stops it and the runs that finished are returned (`interrupted`).
+/// `workers`: `None` or 1 runs in this thread; `n > 1` on a pool of `n` threads, `0` one per
+/// core — the same records either way.
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
-#[pyo3(signature = (robot, scenes=500, seed=0, schemes=None, dt=0.01, paths=None, duration=None, spheres=None, radius=None, clearance=None, start_clearance=None, progress=None, solver=None, **settings))]
+#[pyo3(signature = (robot, scenes=500, seed=0, schemes=None, dt=0.01, paths=None, duration=None, spheres=None, radius=None, clearance=None, start_clearance=None, progress=None, solver=None, workers=None, **settings))]
 pub fn run_campaign<'py>(
     py: Python<'py>,
     robot: &PyRobot,
@@ -101,6 +103,7 @@ pub fn run_campaign<'py>(
     start_clearance: Option<f64>,
     progress: Option<Py<PyAny>>,
     solver: Option<&Bound<'py, PyAny>>,
+    workers: Option<usize>,
     settings: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     if !(dt.is_finite() && dt > 0.0) {
@@ -167,6 +170,10 @@ pub fn run_campaign<'py>(
         start_clearance: start_clearance.unwrap_or(defaults.start_clearance),
     };
     let base = settings_from(ControllerSettings::default(), None, solver, settings)?;
+    // Every setting the runs share (each run takes its own scheme; simulate sets dt).
+    let shared_settings = settings_dict(py, &base)?;
+    shared_settings.del_item("scheme")?;
+    shared_settings.set_item("dt", dt)?;
     let spec = CampaignSpec {
         links: LinkGeometry::segments(&robot.inner),
         robot: robot.inner.clone(),
@@ -185,9 +192,12 @@ pub fn run_campaign<'py>(
     let mut interrupted_by_user = false;
     let outcome = py.detach(|| {
         catch(|| {
+            // The pool calls back on ticks too: the user's callback hears each count once.
+            let mut reported = usize::MAX;
             let mut report = |done: usize, total: usize| {
                 Python::attach(|py| {
-                    if let Some(cb) = &progress {
+                    if let Some(cb) = progress.as_ref().filter(|_| done != reported) {
+                        reported = done;
                         if let Err(e) = cb.call1(py, (done, total)) {
                             callback_error = Some(e);
                         }
@@ -205,7 +215,10 @@ pub fn run_campaign<'py>(
                 }
             };
             let cb: Option<&mut dyn FnMut(usize, usize) -> ControlFlow<()>> = Some(&mut report);
-            campaign.run_all(cb)
+            match workers {
+                None | Some(1) => campaign.run_all(cb),
+                Some(n) => campaign.run_parallel(n, cb),
+            }
         })
     });
     let result = outcome.map_err(internal)?.map_err(from_core)?;
@@ -223,6 +236,8 @@ pub fn run_campaign<'py>(
     d.set_item("scenes", scenes)?;
     d.set_item("seed", seed)?;
     d.set_item("dt", dt)?;
+    d.set_item("workers", workers.unwrap_or(1))?;
+    d.set_item("settings", shared_settings)?;
     d.set_item("paths", PyList::new(py, &names)?)?;
     d.set_item(
         "schemes",

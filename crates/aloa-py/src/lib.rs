@@ -67,6 +67,12 @@ fn _aloa(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(scenario::scenarios, m)?)?;
     m.add("SETTINGS", settings::table(py)?)?;
     m.add("SETTING_NAMES", settings::keyword_list())?;
+    // Every step status, in the core's order (a campaign's per-status counts follow it).
+    let statuses: Vec<&str> = aloa_core::StepStatus::ALL
+        .iter()
+        .map(|s| s.as_str())
+        .collect();
+    m.add("STEP_STATUSES", statuses)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

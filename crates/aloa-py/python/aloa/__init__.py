@@ -28,6 +28,7 @@ from . import paths
 from ._aloa import (
     SETTING_NAMES,
     SETTINGS,
+    STEP_STATUSES,
     AloaError,
     Box,
     Capsule,
@@ -62,6 +63,7 @@ from ._campaign import campaign
 __all__ = [
     "SETTINGS",
     "SETTING_NAMES",
+    "STEP_STATUSES",
     "AloaError",
     "Box",
     "Capsule",
@@ -100,7 +102,7 @@ def __getattr__(name: str) -> Any:
     # stay optional.
     import importlib
 
-    if name in ("plot", "cli", "viewer"):
+    if name in ("plot", "cli", "viewer", "campaign_data"):
         return importlib.import_module(f"{__name__}.{name}")
     if name == "view":
         return importlib.import_module(f"{__name__}.viewer").view

@@ -26,6 +26,7 @@ StatusName = Literal[
     "barrier_relaxed",
     "limit_recovery",
 ]
+STEP_STATUSES: list[StatusName]
 QpStatusName = Literal["solved", "max_iterations", "max_time", "infeasible", "numerical_error"]
 
 class AloaError(Exception):
@@ -653,6 +654,7 @@ def run_campaign(
     start_clearance: float | None = None,
     progress: Callable[[int, int], object] | None = None,
     solver: SolverName | None = None,
+    workers: int | None = None,
     **settings: Any,
 ) -> dict[str, Any]:
     """A randomised campaign (see ``aloa.campaign``, which adds the progress bar)."""

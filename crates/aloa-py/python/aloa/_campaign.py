@@ -63,6 +63,7 @@ def campaign(
     start_clearance: float = 0.12,
     progress: bool | Any = True,
     solver: str | None = None,
+    workers: int = 1,
     **settings: Any,
 ) -> dict[str, Any]:
     """Runs every scheme on ``scenes`` random scenes and returns the table as a dict.
@@ -77,14 +78,20 @@ def campaign(
     nothing, a callable gets ``(done, total)`` after every run. Ctrl-C stops the campaign and
     returns what finished (``result["interrupted"]`` is then ``True``).
 
+    ``workers``: 1 runs in this thread; ``n > 1`` runs on a pool of ``n`` threads, ``0`` one
+    per core, with the GIL released. The runs are independent and each a pure function of
+    its scene, so the records are the serial ones (but for ``wall_time_s``), in the same
+    order; Ctrl-C lets the runs under way finish and keeps every run that finished.
+
     Returns a dict with ``table`` (per scheme: the shares of runs that ``penetrated``, went
     ``under_d_inner`` and ``under_half_d_inner``, ``min_distance_median`` and ``_worst``,
     ``lost_track`` (tip error over 1 mm), ``clear_runs`` and ``clear_lost_track`` (runs whose
     free motion stays at least ``d_inner`` from every obstacle), ``broke_limit`` (q, dq or
     ddq), ``broke_position_limit``, ``worst_position_excess`` and ``status_shares`` of all
     steps), ``runs`` (one record per run), ``markdown`` (the table), and what it ran
-    (``robot``, ``scenes``, ``seed``, ``dt``, ``paths``, ``schemes``, ``runs_done``,
-    ``interrupted``).
+    (``robot``, ``scenes``, ``seed``, ``dt``, ``paths``, ``schemes``, ``settings`` — every
+    setting the runs share —, ``workers``, ``runs_done``, ``interrupted``).
+    :mod:`aloa.campaign_data` turns it into a table of one row per run (Arrow, Parquet).
     """
     if progress is True:
         callback: Any = _bar(sys.stderr)
@@ -108,8 +115,15 @@ def campaign(
         start_clearance=start_clearance,
         progress=callback,
         solver=solver,
+        workers=_workers(workers),
         **settings,
     )
+
+
+def _workers(workers: Any) -> int:
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 0:
+        raise ValueError(f"workers: expected a count >= 0 (0: one per core), got {workers!r}")
+    return workers
 
 
 def markdown(result: dict[str, Any]) -> str:

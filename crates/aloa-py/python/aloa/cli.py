@@ -12,7 +12,10 @@
 
 ``aloa campaign``
     Randomised scenes near a robot's free motion, several schemes side by side (SPEC §8):
-    prints the table and saves ``campaign.md`` and ``campaign.json`` (table and every run).
+    prints the table and saves ``campaign.md``, ``campaign.json`` (table and every run) and,
+    with pyarrow (``aloa[data]``), ``campaign.parquet`` (one row per run, for pandas);
+    ``--plot`` draws ``campaign.png`` (minimum distances per scheme), ``--workers N`` runs
+    the scenes on N threads (the same results).
 
 ``aloa view``
     The interactive 3D viewer (needs ``aloa[view]``) on a scenario (``fig3``) or on a run
@@ -414,6 +417,7 @@ def campaign_command(args: argparse.Namespace) -> int:
         dt=args.dt,
         paths=args.paths.split(","),
         duration=args.duration,
+        workers=args.workers,
     )
     table = _campaign.markdown(result)
     print(table)
@@ -422,6 +426,18 @@ def campaign_command(args: argparse.Namespace) -> int:
     _atomic.write_text(os.path.join(args.out, "campaign.md"), table + "\n")
     record = dict(result, robot_source=robot_source(args.robot))
     _atomic.write_text(os.path.join(args.out, "campaign.json"), json.dumps(finite_json(record)))
+    files = ["campaign.md", "campaign.json"]
+    notes = []
+    try:
+        from . import campaign_data
+
+        campaign_data.write_parquet(result, os.path.join(args.out, "campaign.parquet"))
+        files.append("campaign.parquet")
+        if args.plot:
+            campaign_data.plot_min_distances(result, os.path.join(args.out, "campaign.png"))
+            files.append("campaign.png")
+    except ImportError as e:
+        notes.append(f"skipped: {e}")
     _atomic.write_text(
         os.path.join(args.out, SUMMARY),
         json.dumps(
@@ -430,14 +446,15 @@ def campaign_command(args: argparse.Namespace) -> int:
                     "command": "campaign",
                     "interrupted": result["interrupted"],
                     "table": result["table"],
-                    "files": ["campaign.md", "campaign.json", SUMMARY],
+                    "files": [*files, SUMMARY],
                 }
             ),
             indent=2,
         ),
     )
-    written = (os.path.join(args.out, f) for f in ("campaign.md", "campaign.json"))
-    print("wrote " + ", ".join(written))
+    print("wrote " + ", ".join(os.path.join(args.out, f) for f in files))
+    for note in notes:
+        print(note, file=sys.stderr)
     return INTERRUPTED if result["interrupted"] else 0
 
 
@@ -532,6 +549,12 @@ def _parser() -> argparse.ArgumentParser:
     )
     c.add_argument("--dt", type=float, default=0.01, help="control period in s (default 0.01)")
     c.add_argument("--duration", type=float, default=None, help="simulated time per run in s")
+    c.add_argument(
+        "--workers", type=int, default=1, help="threads running scenes (0: one per core; 1)"
+    )
+    c.add_argument(
+        "--plot", action="store_true", help="draw campaign.png: minimum distances per scheme"
+    )
     c.add_argument("--out", default="out", help="output directory (default: out/)")
 
     v = sub.add_parser("view", help="the interactive 3D viewer on a scenario or a saved run")
