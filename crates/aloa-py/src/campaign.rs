@@ -84,10 +84,11 @@ fn run_dict<'py>(
 /// Runs a randomised campaign (see `aloa.campaign`); `progress(done, total)` is called after
 /// every run. Ctrl-C stops it and the runs that finished are returned (`interrupted`).
 /// `workers`: `None` or 1 runs in this thread; `n > 1` on a pool of `n` threads, `0` one per
-/// core — the same records either way.
+/// core — the same records either way. `scene_range=(start, stop)` runs those scenes only
+/// (a batch of the campaign; its table counts them).
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
-#[pyo3(signature = (robot, scenes=500, seed=0, schemes=None, dt=0.01, paths=None, duration=None, spheres=None, radius=None, clearance=None, start_clearance=None, progress=None, solver=None, workers=None, **settings))]
+#[pyo3(signature = (robot, scenes=500, seed=0, schemes=None, dt=0.01, paths=None, duration=None, spheres=None, radius=None, clearance=None, start_clearance=None, progress=None, solver=None, workers=None, scene_range=None, **settings))]
 pub fn run_campaign<'py>(
     py: Python<'py>,
     robot: &PyRobot,
@@ -104,6 +105,7 @@ pub fn run_campaign<'py>(
     progress: Option<Py<PyAny>>,
     solver: Option<&Bound<'py, PyAny>>,
     workers: Option<usize>,
+    scene_range: Option<(usize, usize)>,
     settings: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     if !(dt.is_finite() && dt > 0.0) {
@@ -215,9 +217,12 @@ pub fn run_campaign<'py>(
                 }
             };
             let cb: Option<&mut dyn FnMut(usize, usize) -> ControlFlow<()>> = Some(&mut report);
-            match workers {
-                None | Some(1) => campaign.run_all(cb),
-                Some(n) => campaign.run_parallel(n, cb),
+            match (workers, scene_range) {
+                (None | Some(1), None) => campaign.run_all(cb),
+                (w, range) => {
+                    let (start, stop) = range.unwrap_or((0, scenes));
+                    campaign.run_scenes(start..stop, w.unwrap_or(1), cb)
+                }
             }
         })
     });
@@ -246,6 +251,7 @@ pub fn run_campaign<'py>(
     d.set_item("d_inner", table.d_inner)?;
     d.set_item("interrupted", result.interrupted || interrupted_by_user)?;
     d.set_item("runs_done", result.outcomes.len())?;
+    d.set_item("scene_range", scene_range.unwrap_or((0, scenes)))?;
     let t = PyDict::new(py);
     for row in &table.rows {
         t.set_item(row.scheme.as_str(), stats_dict(py, row)?)?;
@@ -266,6 +272,83 @@ pub fn run_campaign<'py>(
         runs.append(run_dict(py, o, &names, &spheres)?)?;
     }
     d.set_item("runs", runs)?;
+    d.set_item("markdown", table.to_markdown())?;
+    Ok(d)
+}
+
+/// The record of a run back as a [`RunOutcome`] (the inverse of `run_dict`).
+fn outcome_from(
+    run: &Bound<'_, PyAny>,
+    paths: &[String],
+    schemes: &[aloa_core::Scheme],
+) -> PyResult<RunOutcome> {
+    let bad = |what: &str| value_error("runs", format!("a record without a valid {what}"));
+    let get = |key: &str| run.get_item(key).map_err(|_| bad(key));
+    let path_name: String = get("path")?.extract().map_err(|_| bad("path"))?;
+    let scheme_name: String = get("scheme")?.extract().map_err(|_| bad("scheme"))?;
+    let scheme: aloa_core::Scheme = scheme_name.parse().map_err(from_core)?;
+    if !schemes.contains(&scheme) {
+        return Err(bad("scheme"));
+    }
+    let float = |key: &str| -> PyResult<f64> { get(key)?.extract().map_err(|_| bad(key)) };
+    let counts_obj = get("status_counts")?;
+    let counts = counts_obj
+        .cast::<PyDict>()
+        .map_err(|_| bad("status_counts"))?;
+    let mut status_counts = [0u32; StepStatus::ALL.len()];
+    for (key, value) in counts.iter() {
+        let name: String = key.extract().map_err(|_| bad("status_counts"))?;
+        let slot = StepStatus::ALL
+            .iter()
+            .position(|s| s.as_str() == name)
+            .ok_or_else(|| bad("status_counts"))?;
+        status_counts[slot] = value.extract().map_err(|_| bad("status_counts"))?;
+    }
+    Ok(RunOutcome {
+        scene: get("scene")?.extract().map_err(|_| bad("scene"))?,
+        path: paths
+            .iter()
+            .position(|p| *p == path_name)
+            .ok_or_else(|| bad("path"))?,
+        scheme,
+        min_distance: float("min_distance")?,
+        min_distance_time: float("min_distance_time")?,
+        free_clearance: float("free_clearance")?,
+        max_error: float("max_error")?,
+        q_excess: float("q_excess")?,
+        dq_excess: float("dq_excess")?,
+        ddq_excess: float("ddq_excess")?,
+        status_counts,
+        steps: get("steps")?.extract().map_err(|_| bad("steps"))?,
+        wall_time: float("wall_time_s")?,
+    })
+}
+
+/// The table (and its markdown) of run records gathered from several batches of one
+/// campaign: `{"table": ..., "markdown": ...}` as `run_campaign` gives them.
+#[pyfunction]
+pub fn campaign_table<'py>(
+    py: Python<'py>,
+    schemes: Vec<String>,
+    paths: Vec<String>,
+    runs: &Bound<'py, PyList>,
+    d_inner: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let schemes = schemes
+        .iter()
+        .map(|s| s.parse::<aloa_core::Scheme>().map_err(from_core))
+        .collect::<PyResult<Vec<_>>>()?;
+    let outcomes = runs
+        .iter()
+        .map(|r| outcome_from(&r, &paths, &schemes))
+        .collect::<PyResult<Vec<_>>>()?;
+    let table = guard(|| Ok(aloa_core::CampaignTable::new(&schemes, &outcomes, d_inner)))?;
+    let d = PyDict::new(py);
+    let t = PyDict::new(py);
+    for row in &table.rows {
+        t.set_item(row.scheme.as_str(), stats_dict(py, row)?)?;
+    }
+    d.set_item("table", t)?;
     d.set_item("markdown", table.to_markdown())?;
     Ok(d)
 }

@@ -13,6 +13,7 @@
 //! | `simulate`, `Trajectory` | [`aloa_core::simulate`], [`aloa_core::Trajectory`], [`aloa_core::Summary`] |
 //! | `Scenario`, `scenario` | [`aloa_core::Scenario`], [`aloa_core::scenario`] |
 //! | `run_campaign` | [`aloa_core::Campaign`] and its [`aloa_core::CampaignTable`] |
+//! | `campaign_table` | the table of run records gathered from a campaign's batches |
 //!
 //! Classes and exceptions all report the module `aloa`, where users import them from.
 //! numpy float64 arrays in and out ([`convert`]); errors mapped in one place ([`errors`]);
@@ -63,6 +64,7 @@ fn _aloa(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(path::_path_from_state, m)?)?;
     m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(campaign::run_campaign, m)?)?;
+    m.add_function(wrap_pyfunction!(campaign::campaign_table, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::scenario, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::scenarios, m)?)?;
     m.add("SETTINGS", settings::table(py)?)?;

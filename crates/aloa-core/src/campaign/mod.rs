@@ -317,10 +317,35 @@ impl Campaign {
     pub fn run_parallel(
         &self,
         workers: usize,
+        progress: Option<&mut dyn FnMut(usize, usize) -> ControlFlow<()>>,
+    ) -> Result<CampaignResult, AloaError> {
+        self.run_scenes(0..self.spec.scenes, workers, progress)
+    }
+
+    /// [`run_parallel`](Self::run_parallel) on the scenes `scenes` only (a batch of a
+    /// campaign spread over machines): their records, in (scene, scheme) order.
+    ///
+    /// # Errors
+    /// Those of [`run_parallel`](Self::run_parallel), and a range beyond the campaign's
+    /// scenes.
+    pub fn run_scenes(
+        &self,
+        scenes: std::ops::Range<usize>,
+        workers: usize,
         mut progress: Option<&mut dyn FnMut(usize, usize) -> ControlFlow<()>>,
     ) -> Result<CampaignResult, AloaError> {
+        if scenes.start > scenes.end || scenes.end > self.spec.scenes {
+            return Err(AloaError::InvalidSetting {
+                name: "scenes",
+                reason: format!(
+                    "{}..{} is not a range of the campaign's {} scenes",
+                    scenes.start, scenes.end, self.spec.scenes
+                ),
+            });
+        }
         let schemes = &self.spec.schemes;
-        let total = self.spec.scenes * schemes.len();
+        let first = scenes.start;
+        let total = scenes.len() * schemes.len();
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(workers)
             .build()
@@ -342,7 +367,8 @@ impl Campaign {
                         if stop.load(Ordering::Relaxed) {
                             return;
                         }
-                        let run = self.run(schemes[k % schemes.len()], k / schemes.len());
+                        let scene = first + k / schemes.len();
+                        let run = self.run(schemes[k % schemes.len()], scene);
                         // The receiver outlives the pool: a send cannot fail.
                         let _ = tx.send((k, run));
                     });

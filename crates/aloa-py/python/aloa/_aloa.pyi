@@ -655,9 +655,15 @@ def run_campaign(
     progress: Callable[[int, int], object] | None = None,
     solver: SolverName | None = None,
     workers: int | None = None,
+    scene_range: tuple[int, int] | None = None,
     **settings: Any,
 ) -> dict[str, Any]:
     """A randomised campaign (see ``aloa.campaign``, which adds the progress bar)."""
+
+def campaign_table(
+    schemes: Sequence[str], paths: Sequence[str], runs: list[dict[str, Any]], d_inner: float
+) -> dict[str, Any]:
+    """The table of run records gathered from a campaign's batches."""
 
 @final
 class Scenario:

@@ -64,6 +64,8 @@ def campaign(
     progress: bool | Any = True,
     solver: str | None = None,
     workers: int = 1,
+    ray: str | None = None,
+    batch: int | None = None,
     **settings: Any,
 ) -> dict[str, Any]:
     """Runs every scheme on ``scenes`` random scenes and returns the table as a dict.
@@ -91,6 +93,12 @@ def campaign(
     steps), ``runs`` (one record per run), ``markdown`` (the table), and what it ran
     (``robot``, ``scenes``, ``seed``, ``dt``, ``paths``, ``schemes``, ``settings`` — every
     setting the runs share —, ``workers``, ``runs_done``, ``interrupted``).
+    ``ray``: the address of a Ray cluster (``"auto"``, ``"ray://head:10001"``; ``"local"``
+    starts one here; a Ray already initialised in this process is used as it is) to fan the
+    scenes out over, in batches of ``batch`` scenes (default: at least 16, about four
+    batches per CPU of the cluster). The records are the local ones, in the same order;
+    ``result["ray"]`` says how it was split. Needs ``aloa[ray]``.
+
     :mod:`aloa.campaign_data` turns it into a table of one row per run (Arrow, Parquet).
     """
     if progress is True:
@@ -101,8 +109,7 @@ def campaign(
         callback = progress
     else:
         raise ValueError("progress: expected True, False or a callable (done, total)")
-    return run_campaign(
-        robot,
+    kwargs: dict[str, Any] = dict(
         scenes=scenes,
         seed=seed,
         schemes=list(schemes),
@@ -113,11 +120,25 @@ def campaign(
         radius=radius,
         clearance=clearance,
         start_clearance=start_clearance,
-        progress=callback,
         solver=solver,
-        workers=_workers(workers),
         **settings,
     )
+    workers = _workers(workers)
+    if ray is not None:
+        if not isinstance(ray, str) or not ray:
+            raise ValueError(f"ray: expected a cluster address or 'local', got {ray!r}")
+        if workers != 1:
+            raise ValueError("workers: a campaign on Ray runs one scene batch per Ray CPU")
+        if batch is not None and (
+            isinstance(batch, bool) or not isinstance(batch, int) or batch < 1
+        ):
+            raise ValueError(f"batch: expected a count >= 1, got {batch!r}")
+        from ._campaign_ray import run_on_ray
+
+        return run_on_ray(robot, ray, batch, callback, kwargs)
+    if batch is not None:
+        raise ValueError("batch: only a campaign on Ray (ray=...) runs in batches")
+    return run_campaign(robot, progress=callback, workers=workers, **kwargs)
 
 
 def _workers(workers: Any) -> int:

@@ -15,7 +15,7 @@
     prints the table and saves ``campaign.md``, ``campaign.json`` (table and every run) and,
     with pyarrow (``aloa[data]``), ``campaign.parquet`` (one row per run, for pandas);
     ``--plot`` draws ``campaign.png`` (minimum distances per scheme), ``--workers N`` runs
-    the scenes on N threads (the same results).
+    the scenes on N threads, ``--ray ADDRESS`` over a Ray cluster (the same results).
 
 ``aloa view``
     The interactive 3D viewer (needs ``aloa[view]``) on a scenario (``fig3``) or on a run
@@ -418,6 +418,8 @@ def campaign_command(args: argparse.Namespace) -> int:
         paths=args.paths.split(","),
         duration=args.duration,
         workers=args.workers,
+        ray=args.ray,
+        batch=args.batch,
     )
     table = _campaign.markdown(result)
     print(table)
@@ -552,6 +554,10 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument(
         "--workers", type=int, default=1, help="threads running scenes (0: one per core; 1)"
     )
+    c.add_argument(
+        "--ray", metavar="ADDRESS", default=None, help="run on a Ray cluster (auto, local, ...)"
+    )
+    c.add_argument("--batch", type=int, default=None, help="scenes per Ray task (default: auto)")
     c.add_argument(
         "--plot", action="store_true", help="draw campaign.png: minimum distances per scheme"
     )
