@@ -94,8 +94,8 @@ def section(step: dict, cloud: dict, update: dict, load: str) -> str:
         BEGIN,
         "## Scale: many obstacles and point clouds",
         "",
-        "Written by `python benches/plot_scale.py` from one `cargo bench -p aloa-core --bench "
-        f"scale` run (criterion medians; commit {commit()}, "
+        "Written by `python benches/plot_scale.py` from `cargo bench -p aloa-core --bench "
+        f"scale` (criterion medians, each group's last run; commit {commit()}, "
         f"{dt.datetime.now(dt.timezone.utc):%Y-%m-%d %H:%M} UTC, {platform.machine()}, "
         f"load average at the end {load}). The machine is shared: absolute times carry the "
         "load, the ratios (medians of the same run) much less.",

@@ -237,3 +237,47 @@ fn the_cap_keeps_every_near_links_nearest_pair() {
     let min = ctrl.distances().min_pair().unwrap();
     assert!(listed.iter().any(|p| p == min));
 }
+
+#[test]
+fn under_cbf_a_cap_above_the_candidates_changes_nothing() {
+    // cbf lists every pair (an infinite cutoff): 4 links x 12 spheres = 48 candidates, under
+    // the default cap of 64, so the capped run is the uncapped one, bit for bit.
+    let mut rng = Rng::new(9);
+    let obstacles: Vec<Obstacle> = (0..12)
+        .map(|_| {
+            let c = Point3::new(
+                rng.uniform(-0.6, 0.6),
+                rng.uniform(-0.6, 0.6),
+                rng.uniform(0.2, 1.2),
+            );
+            Obstacle::sphere(c, 0.03).unwrap()
+        })
+        .collect();
+    let scene = Scene::new(obstacles);
+    let robot = Robot::pa10();
+    let sc = scenario("fig3").unwrap();
+    let opts = SimOptions {
+        dt: 0.01,
+        duration: Some(3.0),
+        ..SimOptions::default()
+    };
+    let traj = |max_pairs: Option<usize>| {
+        let settings = ControllerSettings {
+            scheme: Scheme::Cbf,
+            pairs: PairSelection {
+                max_pairs,
+                ..PairSelection::default()
+            },
+            ..ControllerSettings::default()
+        };
+        let mut ctrl = Controller::new(&robot, &scene, settings).unwrap();
+        simulate(&mut ctrl, &sc.path.curve(), &opts, None).unwrap()
+    };
+    let (capped, uncapped) = (traj(Some(64)), traj(None));
+    assert_eq!(capped.len(), uncapped.len());
+    for k in 0..capped.len() {
+        assert_eq!(capped.q_at(k), uncapped.q_at(k), "step {k}");
+    }
+    // The scene matters: some barrier row was in the QP at some step.
+    assert!(capped.summary().min_distance < 0.3);
+}

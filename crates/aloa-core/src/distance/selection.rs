@@ -42,6 +42,29 @@
 //! it is among the nearest; the cutoff, not this rule, decides how early a fast approach is
 //! seen. With the defaults and the paper's scenes (four links, one obstacle) nothing is
 //! ever left out.
+//!
+//! # Under the `cbf` scheme
+//!
+//! Whether a `cbf` barrier row can bind depends on the pair's approach speed and on how
+//! hard the joints can push it apart ([`barrier`](crate::scheme::barrier)), which this
+//! module does not know; so `cbf` lists with an infinite cutoff
+//! ([`pair_cutoff`](crate::scheme::pair_cutoff)): every pair is a candidate, and the rows
+//! pick themselves among the listed pairs by whether they can bind within the joint
+//! bounds. Hence:
+//!
+//! * **At most `max_pairs` candidates** (the default 64: e.g. PA10's 4 links against up to
+//!   16 obstacles, every scene of the campaign): nothing is left out, and the barrier's
+//!   guarantee holds as documented there — a capped run is the uncapped one, bit for bit
+//!   (tested).
+//! * **More candidates**: the cap keeps each link's nearest and then the nearest others,
+//!   by distance; a farther pair rushing in gets no row at that step. The barrier's
+//!   guarantee then needs `max_rows` at least the number of pairs that can bind (raise it
+//!   for a crowded scene: a row costs O(n) to build and the QP grows with it). Ranking the
+//!   cap by the braking-aware margin `h` — the quantity the barrier reads — is not done.
+//! * **Cost**: with an infinite cutoff every obstacle is measured once per link (the broad
+//!   phase still finds the exact minimum but prunes nothing from the list), so a `cbf`
+//!   step grows linearly with the scene, where an ALOA step (cutoff `d_outer`) grows with
+//!   the obstacles near the arm (measured for ALOA only, in `benches/RESULTS.md`).
 
 use super::error::SceneError;
 use super::Pair;

@@ -62,6 +62,9 @@
 //! `min over the bounds of g·ddq + bias < a*`. The test is exact (a row that cannot bind
 //! changes nothing) and accounts for approach speed through `a*`: a pair rushing in from
 //! 0.3 m enters as soon as its braking distance matters, not when it crosses `d_outer`.
+//! The rows are chosen among the pairs the distance module lists: with `cbf` every pair,
+//! up to the controller's cap on rows (`max_rows`); what the cap keeps when a scene has
+//! more pairs than it allows is in [`selection`](crate::distance::selection).
 
 use super::braking::{braking_distance, min_accel_to_stop_above};
 use super::distance_dynamics::DistanceRate;
