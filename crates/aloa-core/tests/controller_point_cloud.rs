@@ -11,14 +11,16 @@
 
 mod common;
 
+use aloa_core::campaign::{CampaignPath, CampaignSpec, SceneSpec};
 use aloa_core::distance::{PairSelection, PAPER_WINDOW_VERTICES};
 use aloa_core::{
-    scenario, simulate, Controller, ControllerSettings, Obstacle, Path, Robot, Scene, Scheme,
-    SimOptions,
+    scenario, simulate, Campaign, Controller, ControllerSettings, LinkGeometry, Obstacle, Path,
+    PlanarCurve, Robot, Scene, Scheme, SimOptions,
 };
 use common::alloc_counter::{allocations_during, Counting};
 use common::Rng;
 use nalgebra::{Point3, Vector3};
+use std::sync::Arc;
 
 #[global_allocator]
 static ALLOCATOR: Counting = Counting;
@@ -241,24 +243,32 @@ fn the_cap_keeps_every_near_links_nearest_pair() {
 #[test]
 fn under_cbf_a_cap_above_the_candidates_changes_nothing() {
     // cbf lists every pair (an infinite cutoff): 4 links x 12 spheres = 48 candidates, under
-    // the default cap of 64, so the capped run is the uncapped one, bit for bit.
-    let mut rng = Rng::new(9);
-    let obstacles: Vec<Obstacle> = (0..12)
-        .map(|_| {
-            let c = Point3::new(
-                rng.uniform(-0.6, 0.6),
-                rng.uniform(-0.6, 0.6),
-                rng.uniform(0.2, 1.2),
-            );
-            Obstacle::sphere(c, 0.03).unwrap()
-        })
-        .collect();
-    let scene = Scene::new(obstacles);
+    // the default cap of 64, so the capped run is the uncapped one, bit for bit. The spheres
+    // are a campaign's: near the arm's free motion along the circle, some cutting into it.
     let robot = Robot::pa10();
-    let sc = scenario("fig3").unwrap();
+    let spec = CampaignSpec {
+        links: LinkGeometry::segments(&robot),
+        robot: robot.clone(),
+        paths: vec![CampaignPath {
+            name: "circle".into(),
+            path: Arc::new(PlanarCurve::circle()),
+        }],
+        schemes: vec![Scheme::Cbf],
+        settings: ControllerSettings::default(),
+        dt: 0.01,
+        duration: Some(4.0),
+        scenes: 1,
+        seed: 3,
+        scene_spec: SceneSpec {
+            spheres: (12, 12),
+            ..SceneSpec::default()
+        },
+    };
+    let scene = Campaign::new(spec).unwrap().scene(0);
+    assert_eq!(scene.len(), 12);
     let opts = SimOptions {
         dt: 0.01,
-        duration: Some(3.0),
+        duration: Some(4.0),
         ..SimOptions::default()
     };
     let traj = |max_pairs: Option<usize>| {
@@ -271,13 +281,14 @@ fn under_cbf_a_cap_above_the_candidates_changes_nothing() {
             ..ControllerSettings::default()
         };
         let mut ctrl = Controller::new(&robot, &scene, settings).unwrap();
-        simulate(&mut ctrl, &sc.path.curve(), &opts, None).unwrap()
+        simulate(&mut ctrl, &PlanarCurve::circle(), &opts, None).unwrap()
     };
     let (capped, uncapped) = (traj(Some(64)), traj(None));
     assert_eq!(capped.len(), uncapped.len());
     for k in 0..capped.len() {
         assert_eq!(capped.q_at(k), uncapped.q_at(k), "step {k}");
     }
-    // The scene matters: some barrier row was in the QP at some step.
-    assert!(capped.summary().min_distance < 0.3);
+    // The scene matters: a cap of one row changes the run.
+    let one = traj(Some(1));
+    assert!((0..one.len()).any(|k| one.q_at(k) != uncapped.q_at(k)));
 }
