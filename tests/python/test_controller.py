@@ -79,7 +79,7 @@ def test_eq13_bounds_past_the_limits_match_the_independent_reference(pa10):
 
 def test_aloa_mid_run_step_solves_its_qp(pa10, window):
     q, dq, (r, dr, ddr) = mid_run_state(pa10, window)
-    ctrl = aloa.Controller(pa10, window)
+    ctrl = aloa.Controller(pa10, window, scheme="aloa")
     out = ctrl.step(q, dq, r, dr, ddr)
     qp = ctrl.last_qp()
     assert out.status == "solved" and qp["A"].shape == (out.active_pairs, 8)
@@ -124,10 +124,33 @@ def test_clarabel_controller_honours_tol_and_max_iter(pa10, window):
     assert loose.settings["tol"] == 1e-3
 
 
+@pytest.mark.parametrize("scheme", ["cbf", "aloa"])
+def test_a_step_budget_that_ran_out_says_so_and_keeps_the_bounds(pa10, window, scheme):
+    q, dq, (r, dr, ddr) = mid_run_state(pa10, window)
+    # 1 ns: spent before the solver starts.
+    ctrl = aloa.Controller(pa10, window, scheme=scheme, deadline_us=1e-3)
+    assert ctrl.settings["deadline_us"] == 1e-3
+    out = ctrl.step(q, dq, r, dr, ddr)
+    assert out.status == "max_time"
+    qp = ctrl.last_qp()
+    assert np.all(np.isfinite(out.ddq))
+    assert np.all(out.ddq >= qp["lower"] - 1e-12) and np.all(out.ddq <= qp["upper"] + 1e-12)
+    # A generous budget changes nothing; infinity is none.
+    full = aloa.Controller(pa10, window, scheme=scheme).step(q, dq, r, dr, ddr)
+    generous = aloa.Controller(pa10, window, scheme=scheme, deadline_us=1e9)
+    assert generous.step(q, dq, r, dr, ddr).ddq.tolist() == full.ddq.tolist()
+    assert aloa.Controller(pa10, window, deadline_us=np.inf).settings["deadline_us"] == np.inf
+    for bad in (0.0, -1.0, np.nan):
+        with pytest.raises(ValueError, match="deadline_us"):
+            aloa.Controller(pa10, window, deadline_us=bad)
+
+
 def test_settings_are_applied_and_reported(pa10, window):
+    assert aloa.Controller(pa10, window).settings["scheme"] == "cbf"  # the default
     ctrl = aloa.Controller(
         pa10,
         window,
+        scheme="aloa",  # eq. 6 as the paper states it, checked below
         alpha=2.0,
         beta=3.0,
         kp=20,
@@ -143,7 +166,7 @@ def test_settings_are_applied_and_reported(pa10, window):
     assert (s["alpha"], s["beta"], s["kp"], s["kv"]) == (2.0, 3.0, 20.0, 30.0)
     assert (s["margin"], s["d_inner"], s["d_outer"]) == (0.05, 0.04, 0.2)
     assert (s["tol"], s["max_iter"], s["on_failure"]) == (1e-8, 500, "brake")
-    assert (s["scheme"], s["solver"]) == ("cbf", "pc")  # the defaults
+    assert (s["scheme"], s["solver"]) == ("aloa", "pc")
     r, dr, ddr = paper_reference(pa10)
     ctrl.step(pa10.q0, np.zeros(8), r, dr, ddr)
     np.testing.assert_allclose(ctrl.last_qp()["d"], ddr - 3.0 * (pa10.tip_position(pa10.q0) - r))

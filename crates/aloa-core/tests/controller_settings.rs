@@ -1,5 +1,6 @@
 //! The settings table: every entry reads and writes its own field of `ControllerSettings`
-//! and nothing else, its defaults are SPEC §1's, its choices are exactly the enums' names,
+//! and nothing else, its defaults are SPEC §1's (and §8's for the cbf rows, cbf being the
+//! default scheme), its choices are exactly the enums' names,
 //! and a value of the wrong kind is refused by name.
 
 use aloa_core::qp::QpSolverKind;
@@ -9,8 +10,8 @@ use aloa_core::{
 
 #[test]
 fn defaults_are_the_papers() {
-    let want: [(&str, SettingValue<'static>); 14] = [
-        ("scheme", SettingValue::Choice("aloa")),
+    let want: [(&str, SettingValue<'static>); 24] = [
+        ("scheme", SettingValue::Choice("cbf")),
         ("solver", SettingValue::Choice("pc")),
         ("alpha", SettingValue::Float(1.75)),
         ("beta", SettingValue::Float(1.75)),
@@ -24,6 +25,18 @@ fn defaults_are_the_papers() {
         ("polish", SettingValue::Flag(true)),
         ("on_failure", SettingValue::Choice("relax")),
         ("relax_weight", SettingValue::Float(1e6)),
+        // No step budget.
+        ("deadline_us", SettingValue::Float(f64::INFINITY)),
+        // The pair selection: at most 64 rows, one pair per link and point cloud.
+        ("max_rows", SettingValue::Count(64)),
+        ("pairs_per_cloud", SettingValue::Count(1)),
+        ("cluster_radius", SettingValue::Float(0.05)),
+        ("dt", SettingValue::Float(1e-3)),
+        ("barrier_rate", SettingValue::Float(10.0)),
+        ("brake_fraction", SettingValue::Float(0.5)),
+        ("barrier_margin", SettingValue::Float(1e-3)),
+        ("damping", SettingValue::Float(4.0)),
+        ("posture", SettingValue::Float(4.0)),
     ];
     let got: Vec<_> = SETTINGS
         .iter()
@@ -35,13 +48,17 @@ fn defaults_are_the_papers() {
         .filter(|s| s.keyword)
         .map(|s| s.name)
         .collect();
-    assert_eq!(keywords.len(), 12);
+    assert_eq!(keywords.len(), 22);
     assert!(!keywords.contains(&"scheme") && !keywords.contains(&"solver"));
 }
 
 /// A value of the setting's kind that differs from its default.
 fn other_value(kind: SettingKind, default: SettingValue<'static>) -> SettingValue<'static> {
     match (kind, default) {
+        // (An infinite default, "none", gets a finite value.)
+        (SettingKind::Float, SettingValue::Float(x)) if x.is_infinite() => {
+            SettingValue::Float(250.0)
+        }
         (SettingKind::Float, SettingValue::Float(x)) => SettingValue::Float(x * 0.5 + 0.003),
         (SettingKind::Count, SettingValue::Count(n)) => SettingValue::Count(n + 7),
         (SettingKind::Flag, SettingValue::Flag(b)) => SettingValue::Flag(!b),
