@@ -71,7 +71,6 @@ class RunSettings(TypedDict, total=False):
     max_rows: int  # most obstacle rows per QP, each link's nearest first (64)
     pairs_per_cloud: int  # pairs of one link with one point cloud (1)
     cluster_radius: float  # least distance between one link's cloud points, m (0.05)
-    dt: float  # cbf: the control period it plans over, s (simulate sets it) (0.001)
     barrier_rate: float  # cbf: how fast a pair's braking margin may shrink, 1/s (10)
     brake_fraction: float  # cbf: share of the acceleration limits braking plans with (0.5)
     barrier_margin: float  # cbf: distance kept above d_inner, m (0.001)
