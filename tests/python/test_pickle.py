@@ -43,9 +43,24 @@ def test_a_pickled_robot_is_the_same_robot(robot):
 def test_a_pickled_path_gives_the_same_run():
     pa10 = aloa.Robot.pa10()
     waypoints = aloa.Path.waypoints(np.array([[0, 0, 0], [0.05, 0.02, 0.0], [0.1, 0.0, 0.03]]), 2.0)
-    for path in (aloa.Path.rhodonea(), aloa.Path.circle(radius=0.1, duration=3.0), waypoints):
+    turned = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    paths = (
+        aloa.Path.rhodonea(),
+        aloa.Path.circle(radius=0.1, duration=3.0),
+        waypoints,
+        aloa.Path.circle(center=[0.0, 0.08, 0.0], normal=[0.3, 0.0, 1.0], duration=3.0),
+        aloa.Path.moves([[0.05, 0.0, 0.0], [0.05, 0.05, 0.02]], [1.0, 1.5]),
+        aloa.Path.line([0.0, 0.06, 0.0], 2.0).with_orientations([1.0], [turned]),
+    )
+    start = pa10.tip_position(pa10.q0)
+    for path in paths:
         copy = pickle.loads(pickle.dumps(path))
         assert repr(copy) == repr(path)
+        for t in (0.0, 0.7, 1.9):
+            for a, b in zip(copy.evaluate(t, start), path.evaluate(t, start)):
+                np.testing.assert_array_equal(a, b)
+            for a, b in zip(copy.orientation(t), path.orientation(t)):
+                np.testing.assert_array_equal(a, b)
         scene = aloa.Scene.paper("point")
         a = aloa.simulate(pa10, scene, path=path, dt=0.01, duration=2.0)
         b = aloa.simulate(pickle.loads(pickle.dumps(pa10)), scene, path=copy, dt=0.01, duration=2.0)
