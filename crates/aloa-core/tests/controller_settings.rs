@@ -10,7 +10,7 @@ use aloa_core::{
 
 #[test]
 fn defaults_are_the_papers() {
-    let want: [(&str, SettingValue<'static>); 21] = [
+    let want: [(&str, SettingValue<'static>); 24] = [
         ("scheme", SettingValue::Choice("cbf")),
         ("solver", SettingValue::Choice("pc")),
         ("alpha", SettingValue::Float(1.75)),
@@ -27,6 +27,10 @@ fn defaults_are_the_papers() {
         ("relax_weight", SettingValue::Float(1e6)),
         // No step budget.
         ("deadline_us", SettingValue::Float(f64::INFINITY)),
+        // The pair selection: at most 64 rows, one pair per link and point cloud.
+        ("max_rows", SettingValue::Count(64)),
+        ("pairs_per_cloud", SettingValue::Count(1)),
+        ("cluster_radius", SettingValue::Float(0.05)),
         ("dt", SettingValue::Float(1e-3)),
         ("barrier_rate", SettingValue::Float(10.0)),
         ("brake_fraction", SettingValue::Float(0.5)),
@@ -44,7 +48,7 @@ fn defaults_are_the_papers() {
         .filter(|s| s.keyword)
         .map(|s| s.name)
         .collect();
-    assert_eq!(keywords.len(), 19);
+    assert_eq!(keywords.len(), 22);
     assert!(!keywords.contains(&"scheme") && !keywords.contains(&"solver"));
 }
 

@@ -3,8 +3,8 @@
 //! ([`OrientationProfile`]); derivatives are exact.
 
 use crate::convert::{
-    array1, array_points, memory_error, point3, points, points_array, rotation, rotation_matrix,
-    rotations, scalar, vector, vector3, Finite,
+    array1, memory_error, point3, points, points_array, rotation, rotation_matrix, rotations,
+    scalar, vector, vector3, Finite,
 };
 use crate::errors::{from_core, guard, value_error};
 use aloa_core::memory::try_with_capacity;
@@ -15,11 +15,14 @@ use aloa_core::{
 use nalgebra::{Point3, UnitQuaternion, Vector3};
 use numpy::PyArray2;
 use pyo3::prelude::*;
-use pyo3::types::PyTuple;
+use pyo3::types::{PyBytes, PyTuple};
 use std::f64::consts::PI;
 
+/// What `__reduce__` returns: the rebuilding function and its arguments.
+type Reduced<'py> = (Bound<'py, PyAny>, (&'static str, Bound<'py, PyBytes>));
+
 /// The positions of a `PyPath`.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub enum Shape {
     Curve(PlanarCurve),
     Circle(Circle),
@@ -27,8 +30,8 @@ pub enum Shape {
     Moves(MoveSequence),
 }
 
-/// The core path a `PyPath` holds: its positions and its orientation.
-#[derive(Clone, Debug)]
+/// The core path a `PyPath` holds: its positions and its orientation (pickled as data).
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct CorePath {
     pub shape: Shape,
     pub orientation: OrientationProfile,
@@ -474,6 +477,16 @@ impl PyPath {
         ))
     }
 
+    /// Pickling: the path as data.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Reduced<'py>> {
+        let py = slf.py();
+        let mut state = Vec::new();
+        let (kind, written) = ("path", ciborium::into_writer(&slf.get().inner, &mut state));
+        written.map_err(|e| crate::errors::internal(format!("path state: {e}")))?;
+        let rebuild = py.import("aloa._aloa")?.getattr("_path_from_state")?;
+        Ok((rebuild, (kind, PyBytes::new(py, &state))))
+    }
+
     fn __repr__(&self) -> String {
         let turn = match self.inner.orientation {
             OrientationProfile::Hold => "",
@@ -539,4 +552,17 @@ impl PyPath {
             ),
         }
     }
+}
+
+/// Rebuilds a pickled [`PyPath`] (see `Path.__reduce__`).
+#[pyfunction]
+pub fn _path_from_state(kind: &str, state: &[u8]) -> PyResult<PyPath> {
+    let bad = |e: ciborium::de::Error<std::io::Error>| {
+        value_error("state", format!("not a pickled aloa path: {e}"))
+    };
+    let inner = match kind {
+        "path" => ciborium::from_reader(state).map_err(bad)?,
+        _ => return Err(value_error("kind", format!("unknown path kind {kind:?}"))),
+    };
+    Ok(PyPath { inner })
 }

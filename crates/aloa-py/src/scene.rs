@@ -4,7 +4,7 @@
 use crate::convert::{
     array1, array2, checked_rotation, matrix, point3, points, rotation, scalar, vector3,
 };
-use crate::errors::{from_core, from_scene, guard, value_error};
+use crate::errors::{catch, from_core, from_scene, guard, internal, value_error};
 use crate::robot::PyRobot;
 use aloa_core::distance::{DistanceData, Obstacle, ObstacleShape, ObstacleTrajectory, Pair, Scene};
 use aloa_core::{placed, PaperObstacle};
@@ -56,6 +56,7 @@ pub fn new_obstacle(py: Python<'_>, inner: Obstacle) -> PyResult<Bound<'_, PyObs
         "sphere" => Bound::new(py, base.add_subclass(PySphere))?.into_super(),
         "box" => Bound::new(py, base.add_subclass(PyBox))?.into_super(),
         "capsule" => Bound::new(py, base.add_subclass(PyCapsule))?.into_super(),
+        "points" => Bound::new(py, base.add_subclass(PyPointCloud))?.into_super(),
         _ => Bound::new(py, base.add_subclass(PyConvexHull))?.into_super(),
     })
 }
@@ -71,6 +72,7 @@ fn obstacle_repr(o: &Obstacle) -> String {
         ObstacleShape::Box { .. } => "Box",
         ObstacleShape::Capsule { .. } => "Capsule",
         ObstacleShape::ConvexHull { .. } => "ConvexHull",
+        ObstacleShape::PointCloud { .. } => "PointCloud",
     };
     format!("{class}(origin=[{:.4}, {:.4}, {:.4}])", t.x, t.y, t.z)
 }
@@ -85,6 +87,7 @@ fn shape_kind(shape: &ObstacleShape) -> &'static str {
         ObstacleShape::Box { .. } => "box",
         ObstacleShape::Capsule { .. } => "capsule",
         ObstacleShape::ConvexHull { .. } => "convex_hull",
+        ObstacleShape::PointCloud { .. } => "points",
     }
 }
 
@@ -141,6 +144,37 @@ fn make_convex_hull(points: &Bound<'_, PyAny>) -> PyResult<Obstacle> {
     guard(|| made(Obstacle::convex_hull(p)))
 }
 
+fn make_point_cloud(
+    points: &Bound<'_, PyAny>,
+    radius: Option<&Bound<'_, PyAny>>,
+    capacity: Option<usize>,
+    pose: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Obstacle> {
+    let p = self::points(points, "points")?;
+    let r = match radius {
+        Some(r) if !r.is_none() => scalar(r, "radius")?,
+        _ => 0.0,
+    };
+    let pose = match pose {
+        Some(m) if !m.is_none() => isometry(m, "pose")?,
+        _ => Isometry3::identity(),
+    };
+    let capacity = capacity.unwrap_or(p.len());
+    guard(|| made(Obstacle::point_cloud_with_capacity(p, r, capacity, pose)))
+}
+
+/// [`Scene::set_points`] with the GIL released (a large cloud takes milliseconds).
+pub fn set_points_detached(
+    py: Python<'_>,
+    scene: &mut Scene,
+    index: usize,
+    points: &[nalgebra::Point3<f64>],
+) -> PyResult<()> {
+    py.detach(|| catch(|| scene.set_points(index, points)))
+        .map_err(internal)?
+        .map_err(from_scene)
+}
+
 /// One subclass of `Obstacle` per kind, constructed like the static method of that kind.
 macro_rules! obstacle_kind {
     ($(#[$doc:meta])* $ty:ident = $name:literal, $make:ident ($($arg:ident: $t:ty),*) $(, $sig:tt)?) => {
@@ -194,6 +228,20 @@ obstacle_kind!(
 obstacle_kind!(
     /// The convex hull of `points` (`(k, 3)`).
     PyConvexHull = "ConvexHull", make_convex_hull(points: &Bound<'_, PyAny>)
+);
+obstacle_kind!(
+    /// A point cloud: a ball of `radius` (default 0) around each of `points` (`(k, 3)`, `k`
+    /// may be 0), in the frame placed by `pose` (4×4, default identity), with room for
+    /// `capacity` points (default `k`) so that new frames of up to that many allocate
+    /// nothing; new frames go in through `Scene.set_points` / `Controller.set_obstacle_points`.
+    PyPointCloud = "PointCloud",
+    make_point_cloud(
+        points: &Bound<'_, PyAny>,
+        radius: Option<&Bound<'_, PyAny>>,
+        capacity: Option<usize>,
+        pose: Option<&Bound<'_, PyAny>>
+    ),
+    (points, radius=None, capacity=None, pose=None)
 );
 
 #[pymethods]
@@ -261,7 +309,22 @@ impl PyObstacle {
         new_obstacle(py, make_convex_hull(points)?)
     }
 
-    /// `"point"`, `"segment"`, `"window"`, `"sphere"`, `"box"`, `"capsule"` or `"convex_hull"`.
+    /// A point cloud (a `PointCloud`): a ball of `radius` around each of `points`
+    /// (`(k, 3)`), in the frame placed by `pose`, with room for `capacity` points.
+    #[staticmethod]
+    #[pyo3(signature = (points, radius=None, capacity=None, pose=None))]
+    fn points<'py>(
+        py: Python<'py>,
+        points: &Bound<'py, PyAny>,
+        radius: Option<&Bound<'py, PyAny>>,
+        capacity: Option<usize>,
+        pose: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyObstacle>> {
+        new_obstacle(py, make_point_cloud(points, radius, capacity, pose)?)
+    }
+
+    /// `"point"`, `"segment"`, `"window"`, `"sphere"`, `"box"`, `"capsule"`, `"convex_hull"`
+    /// or `"points"`.
     #[getter]
     fn kind(&self) -> &'static str {
         shape_kind(self.inner.shape())
@@ -322,6 +385,10 @@ impl PyObstacle {
                 d.set_item("radius", *radius)?;
             }
             ObstacleShape::ConvexHull { points } => d.set_item("points", pts(points))?,
+            ObstacleShape::PointCloud { points, radius } => {
+                d.set_item("points", pts(points))?;
+                d.set_item("radius", *radius)?;
+            }
         }
         Ok(d)
     }
@@ -357,6 +424,11 @@ impl PyPair {
     fn obstacle(&self) -> usize {
         self.inner.obstacle
     }
+    /// For a point cloud, the index of the point (in the order given); else `None`.
+    #[getter]
+    fn point(&self) -> Option<usize> {
+        self.inner.point
+    }
     /// Signed distance (m), negative when penetrating.
     #[getter]
     fn distance(&self) -> f64 {
@@ -378,8 +450,12 @@ impl PyPair {
         array1(py, self.inner.proximity.normal.as_slice())
     }
     fn __repr__(&self) -> String {
+        let point = self
+            .inner
+            .point
+            .map_or(String::new(), |p| format!(", point={p}"));
         format!(
-            "Pair(link={:?}, obstacle={}, distance={:.6})",
+            "Pair(link={:?}, obstacle={}{point}, distance={:.6})",
             self.link_name, self.inner.obstacle, self.inner.proximity.distance
         )
     }
@@ -452,6 +528,18 @@ impl PyScene {
     fn set_pose(&mut self, index: usize, pose: &Bound<'_, PyAny>) -> PyResult<()> {
         let pose = isometry(pose, "pose")?;
         guard(|| self.inner.set_pose(index, pose).map_err(from_scene))
+    }
+
+    /// Gives point cloud `index` new points (`(k, 3)`, in the cloud's frame), e.g. a new
+    /// camera frame. The cloud's tree is rebuilt without the GIL.
+    fn set_points(
+        &mut self,
+        py: Python<'_>,
+        index: usize,
+        points: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
+        let p = self::points(points, "points")?;
+        set_points_detached(py, &mut self.inner, index, &p)
     }
 
     /// Sets how obstacle `index` moves now: the velocity of its frame's origin (m/s) and its

@@ -4,7 +4,7 @@
 //! These are returned by constructors and by the cheap input checks of
 //! [`DistanceData::compute`](super::DistanceData::compute) and
 //! [`Scene::set_pose`](super::Scene::set_pose); none of them allocates, so they are safe to
-//! return from the control loop.
+//! return from the control loop. [`SceneError::OutOfMemory`] comes from constructors only.
 
 /// What went wrong while building or updating a [`Scene`](super::Scene), or while feeding
 /// links to a [`DistanceData`](super::DistanceData).
@@ -58,6 +58,22 @@ pub enum SceneError {
         /// Index of the obstacle in the scene.
         obstacle: usize,
     },
+    /// [`Scene::set_points`](super::Scene::set_points) on an obstacle that is not a point
+    /// cloud.
+    #[error("obstacle {obstacle} is not a point cloud")]
+    NotAPointCloud {
+        /// Index of the obstacle in the scene.
+        obstacle: usize,
+    },
+    /// A [`PairSelection`](super::PairSelection) setting is out of range.
+    #[error("pair selection: {what}")]
+    InvalidSelection {
+        /// What is wrong.
+        what: &'static str,
+    },
+    /// A workspace sized by the scene (pairs of links and obstacles) cannot be allocated.
+    #[error(transparent)]
+    OutOfMemory(#[from] crate::memory::OutOfMemory),
     /// An obstacle index is out of range.
     #[error("obstacle index {index} out of range for a scene of {len} obstacles")]
     IndexOutOfRange {
@@ -76,7 +92,7 @@ pub enum SceneError {
     /// The number of links or obstacles differs from the one the workspace was sized for.
     #[error("{what}: workspace sized for {expected}, got {got}")]
     SizeMismatch {
-        /// `"links"` or `"obstacles"`.
+        /// `"links"`, `"obstacles"` or `"point clouds"`.
         what: &'static str,
         /// The size the workspace was built for.
         expected: usize,

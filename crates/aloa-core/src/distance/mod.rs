@@ -50,6 +50,8 @@
 //! and hulls). The closed forms are our own, in nalgebra: they need signed distances,
 //! a defined normal in every degenerate case and a continuous rule for parallel segments.
 
+mod aabb;
+mod bvh;
 mod capsule_convex;
 mod capsule_primitive;
 mod convert;
@@ -58,16 +60,21 @@ mod error;
 mod feature;
 mod link;
 mod link_polytope;
+#[cfg(feature = "serde")]
+mod link_polytope_serde;
 mod motion;
 mod obstacle;
+mod point_cloud;
 mod polytope_polytope;
 mod proximity;
 mod scene;
 mod segment_point;
 mod segment_segment;
 mod segment_triangle;
+pub mod selection;
 mod trajectory;
 
+pub use aabb::Aabb;
 pub use capsule_convex::contact_capsule_cuboid;
 pub use capsule_primitive::{
     contact_capsule_ball, contact_capsule_capsule, contact_capsule_point, contact_capsule_polyline,
@@ -87,4 +94,5 @@ pub use segment_segment::{
     closest_points_segment_segment, distance_segment_segment, SegmentSegmentClosest,
 };
 pub use segment_triangle::{closest_point_triangle_point, closest_points_segment_triangle};
+pub use selection::PairSelection;
 pub use trajectory::ObstacleTrajectory;

@@ -1,10 +1,13 @@
 //! Obstacles: a shape in its own frame plus a pose, with the world-space data the queries
 //! need cached in buffers sized at construction, so moving an obstacle never allocates.
+//! A point cloud keeps its points in its own frame (with their own tree, [`PointCloud`]),
+//! so moving it moves only the query; new points reuse the capacity reserved.
 
 use nalgebra::{Isometry3, Matrix3, Point3, Vector3};
 use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::shape::{Ball, Capsule as ParryCapsule, Cuboid, Segment};
 
+use super::aabb::Aabb;
 use super::capsule_convex::{
     box_features, box_triangles, contact_capsule_polytope, EdgeAxis, Plane, SatAxes,
 };
@@ -15,10 +18,12 @@ use super::capsule_primitive::{
 use super::convert::{point_from_glam, point_to_glam, pose_to_glam, vector_to_glam};
 use super::error::SceneError;
 use super::link::{Capsule, LinkShape};
-use super::link_polytope::{LinkPolytope, PointCloud, PolytopeKind};
+use super::link_polytope::{LinkPolytope, PointCloud as HullPoints, PolytopeKind};
 use super::motion::ObstacleMotion;
+use super::point_cloud::{CloudHit, PointCloud};
 use super::polytope_polytope::{contact_polytope_polytope, swapped, PlacedPolytope};
 use super::proximity::Proximity;
+use super::segment_point::distance_segment_point;
 
 /// The shape of an obstacle, in the obstacle's own frame (its [`Obstacle::pose`] places it in
 /// the world).
@@ -66,6 +71,17 @@ pub enum ObstacleShape {
         /// The points whose hull is the obstacle.
         points: Vec<Point3<f64>>,
     },
+    /// A set of points, each the centre of a ball of `radius` (0: bare points), e.g. a depth
+    /// camera's view. Its distance to a link is that of its nearest point; a link near it
+    /// gets one pair per cluster of nearby points
+    /// ([`PairSelection`](super::PairSelection)). May be empty (nothing seen). The points
+    /// can be replaced every frame ([`Scene::set_points`](super::Scene::set_points)).
+    PointCloud {
+        /// The points, in the obstacle's frame, in the order given.
+        points: Vec<Point3<f64>>,
+        /// Radius of the ball around every point, `>= 0`.
+        radius: f64,
+    },
 }
 
 /// The parry shapes and world-space caches behind an obstacle.
@@ -94,6 +110,8 @@ enum Geometry {
     },
     /// Box and hulls with volume or flat: GJK outside, separating axes inside.
     Polytope(Box<Polytope>),
+    /// The points in the obstacle's frame with their tree.
+    Cloud(Box<PointCloud>),
 }
 
 #[derive(Debug, Clone)]
@@ -179,7 +197,7 @@ fn distinct_directions(edges: &[EdgeAxis]) -> Vec<Vector3<f64>> {
 enum PolytopeShape {
     Cuboid(Cuboid),
     /// A hull's vertices (or a flat hull's corners): its support map.
-    Cloud(PointCloud),
+    Cloud(HullPoints),
 }
 
 /// The geometry of the hull of `points` (non-empty, finite), by the dimension they span:
@@ -234,7 +252,7 @@ fn hull_geometry(points: &[Point3<f64>]) -> Geometry {
     if thickness > 1e-9 * scale {
         if let Some((vertices, triangles)) = solid_hull(points) {
             let (planes, edges) = polyhedron_features(&vertices, &triangles, &centroid(points));
-            let cloud = PointCloud(vertices.iter().map(point_to_glam).collect());
+            let cloud = HullPoints(vertices.iter().map(point_to_glam).collect());
             let faces = triangles
                 .iter()
                 .map(|t| t.map(|i| vertices[i as usize]))
@@ -298,7 +316,7 @@ fn hull_geometry(points: &[Point3<f64>]) -> Geometry {
         .map(point_to_glam)
         .collect();
     Geometry::Polytope(Box::new(Polytope::new(
-        PolytopeShape::Cloud(PointCloud(cloud)),
+        PolytopeShape::Cloud(HullPoints(cloud)),
         planes,
         edges,
         // A fan over the corners: the polygon's two faces are the same triangles.
@@ -458,7 +476,7 @@ fn planar_hull(
 
 /// One obstacle of a [`Scene`](super::Scene): its shape, its pose in the world, and cached
 /// world-space data.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct Obstacle {
     shape: ObstacleShape,
     pose: Isometry3<f64>,
@@ -467,7 +485,33 @@ pub struct Obstacle {
     bound_local: Point3<f64>,
     bound_radius: f64,
     bound_world: Point3<f64>,
+    /// Contains the obstacle, world coordinates (for the broad phase).
+    world_aabb: Aabb,
+    /// How the obstacle moves now (the `cbf` scheme anticipates it).
     motion: ObstacleMotion,
+}
+
+impl Clone for Obstacle {
+    /// A copy; a point cloud's copy keeps the capacity reserved for its points.
+    fn clone(&self) -> Self {
+        let mut shape = self.shape.clone();
+        if let (ObstacleShape::PointCloud { points, .. }, Geometry::Cloud(cloud)) =
+            (&mut shape, &self.geometry)
+        {
+            points.reserve(cloud.capacity().saturating_sub(points.len()));
+        }
+        Self {
+            shape,
+            pose: self.pose,
+            parry_pose: self.parry_pose,
+            geometry: self.geometry.clone(),
+            bound_local: self.bound_local,
+            bound_radius: self.bound_radius,
+            bound_world: self.bound_world,
+            world_aabb: self.world_aabb,
+            motion: self.motion,
+        }
+    }
 }
 
 /// The working range of obstacle geometry (m): every coordinate, radius, half extent and
@@ -533,6 +577,23 @@ pub(crate) fn check_pose(pose: &Isometry3<f64>) -> Result<(), SceneError> {
 pub(crate) fn centroid(points: &[Point3<f64>]) -> Point3<f64> {
     let sum = points.iter().fold(Vector3::zeros(), |s, p| s + p.coords);
     Point3::from(sum / points.len() as f64)
+}
+
+/// The bounding sphere of a cloud: the centre of its points' box and the half diagonal
+/// plus the balls' radius (empty: a zero sphere at the origin).
+fn cloud_sphere(cloud: &PointCloud) -> (Point3<f64>, f64) {
+    let b = cloud.local_aabb();
+    if b.is_empty() {
+        (Point3::origin(), 0.0)
+    } else {
+        (b.center(), b.half_diagonal() + cloud.radius())
+    }
+}
+
+fn check_points(points: &[Point3<f64>]) -> Result<(), SceneError> {
+    points
+        .iter()
+        .try_for_each(|p| finite_point(p, "point-cloud point"))
 }
 
 /// A sphere around `points`, centred at their centroid: the centroid lies inside their
@@ -647,6 +708,13 @@ impl Obstacle {
                 }
                 (hull_geometry(points), bounding_sphere(points))
             }
+            ObstacleShape::PointCloud { points, radius } => {
+                valid_radius(*radius, "point-cloud radius")?;
+                check_points(points)?;
+                let cloud = PointCloud::new(points, *radius, points.capacity());
+                let sphere = cloud_sphere(&cloud);
+                (Geometry::Cloud(Box::new(cloud)), sphere)
+            }
         };
         let mut obstacle = Self {
             shape,
@@ -656,6 +724,7 @@ impl Obstacle {
             bound_local,
             bound_radius,
             bound_world: bound_local,
+            world_aabb: Aabb::EMPTY,
             motion: ObstacleMotion::default(),
         };
         obstacle.update_world();
@@ -703,6 +772,33 @@ impl Obstacle {
         Self::new(ObstacleShape::ConvexHull { points }, Isometry3::identity())
     }
 
+    /// A point cloud: a ball of `radius` around each of `points` (world coordinates,
+    /// identity pose), with room for as many points as given.
+    pub fn point_cloud(points: Vec<Point3<f64>>, radius: f64) -> Result<Self, SceneError> {
+        Self::new(
+            ObstacleShape::PointCloud { points, radius },
+            Isometry3::identity(),
+        )
+    }
+
+    /// A point cloud with room for `capacity` points, so that
+    /// [`Scene::set_points`](super::Scene::set_points) never allocates up to that many.
+    ///
+    /// # Arguments
+    /// * `points` — the first points, in the frame placed by `pose` (e.g. a camera's).
+    /// * `radius` — the ball around every point, `>= 0` (a sensor's noise, a voxel's size).
+    /// * `capacity` — the most points a frame will have.
+    /// * `pose` — the cloud frame's pose in the world.
+    pub fn point_cloud_with_capacity(
+        mut points: Vec<Point3<f64>>,
+        radius: f64,
+        capacity: usize,
+        pose: Isometry3<f64>,
+    ) -> Result<Self, SceneError> {
+        points.reserve(capacity.saturating_sub(points.len()));
+        Self::new(ObstacleShape::PointCloud { points, radius }, pose)
+    }
+
     /// The shape, in the obstacle's own frame.
     pub fn shape(&self) -> &ObstacleShape {
         &self.shape
@@ -742,17 +838,45 @@ impl Obstacle {
         (self.bound_world, self.bound_radius)
     }
 
+    /// A box containing the obstacle, world coordinates (empty for an empty point cloud).
+    pub fn aabb(&self) -> Aabb {
+        self.world_aabb
+    }
+
+    /// `true` for a point cloud.
+    pub fn is_point_cloud(&self) -> bool {
+        matches!(self.geometry, Geometry::Cloud(_))
+    }
+
+    /// The cloud's geometry (`None` for other shapes).
+    pub(crate) fn cloud(&self) -> Option<&PointCloud> {
+        match &self.geometry {
+            Geometry::Cloud(c) => Some(c),
+            _ => None,
+        }
+    }
+
+    /// Replaces a point cloud's points (in its frame) and rebuilds its tree; the caller
+    /// has checked that this is a cloud and the points are finite. Allocates only beyond
+    /// the capacity reserved.
+    pub(crate) fn set_points_unchecked(&mut self, new: &[Point3<f64>]) {
+        if let (ObstacleShape::PointCloud { points, .. }, Geometry::Cloud(cloud)) =
+            (&mut self.shape, &mut self.geometry)
+        {
+            points.clear();
+            points.extend_from_slice(new);
+            cloud.set(new);
+            (self.bound_local, self.bound_radius) = cloud_sphere(cloud);
+            self.update_world();
+        }
+    }
+
     /// The window's corners in world coordinates (`None` for other shapes).
     pub fn window_vertices(&self) -> Option<&[Point3<f64>]> {
         match &self.geometry {
             Geometry::Window { world } => Some(world),
             _ => None,
         }
-    }
-
-    /// `true` for shapes queried by GJK (box, hull), whose distance is worth culling.
-    pub(crate) fn uses_gjk(&self) -> bool {
-        matches!(self.geometry, Geometry::Polytope(_))
     }
 
     /// Moves the obstacle; the caller has checked that `pose` is finite.
@@ -787,7 +911,55 @@ impl Obstacle {
                 ];
             }
             (Geometry::Polytope(poly), _) => poly.update_world(pose),
+            (Geometry::Cloud(_), _) => {}
             (Geometry::Window { .. }, _) => unreachable!("a window's shape is a window"),
+        }
+        self.world_aabb = self.compute_world_aabb();
+    }
+
+    /// The world box of the current pose, from the world caches (the local box's corners
+    /// for a box and a cloud, the transformed points for a hull).
+    fn compute_world_aabb(&self) -> Aabb {
+        let pose = &self.pose;
+        let corners = |b: &Aabb, margin: f64| {
+            if b.is_empty() {
+                return Aabb::EMPTY;
+            }
+            (0..8)
+                .map(|k| {
+                    let pick =
+                        |bit: usize, i: usize| if k & bit == 0 { b.min[i] } else { b.max[i] };
+                    pose * Point3::new(pick(1, 0), pick(2, 1), pick(4, 2))
+                })
+                .fold(Aabb::EMPTY, |acc, p| acc.merged(&Aabb::point(&p)))
+                .loosened(margin)
+        };
+        match (&self.geometry, &self.shape) {
+            (Geometry::Point { world, .. }, _) => Aabb::point(world),
+            (Geometry::Segment { world, .. }, _) => Aabb::of_segment(&world[0], &world[1]),
+            (Geometry::Window { world }, _) => Aabb::of_points(world),
+            (Geometry::Sphere { ball, center }, _) => Aabb::point(center).loosened(ball.radius),
+            (Geometry::Capsule { local, world }, _) => {
+                Aabb::of_segment(&world[0], &world[1]).loosened(local.radius)
+            }
+            (Geometry::Polytope(_), ObstacleShape::Box { half_extents }) => {
+                let h = *half_extents;
+                corners(
+                    &Aabb {
+                        min: Point3::from(-h),
+                        max: Point3::from(h),
+                    },
+                    0.0,
+                )
+            }
+            (Geometry::Polytope(_), ObstacleShape::ConvexHull { points }) => points
+                .iter()
+                .fold(Aabb::EMPTY, |acc, p| acc.merged(&Aabb::point(&(pose * p)))),
+            (Geometry::Cloud(cloud), _) => corners(&cloud.local_aabb(), cloud.radius()),
+            // Unreachable: a polytope is a box or a hull. The bounding sphere is safe.
+            (Geometry::Polytope(_), _) => {
+                Aabb::point(&self.bound_world).loosened(self.bound_radius)
+            }
         }
     }
 
@@ -799,13 +971,30 @@ impl Obstacle {
     /// # Returns
     /// The [`Proximity`]: closed forms for point, segment, window, sphere and capsule; GJK,
     /// and a separating-axis search when penetrating, for box and hull (see
-    /// [`contact_capsule_cuboid`](super::contact_capsule_cuboid)).
+    /// [`contact_capsule_cuboid`](super::contact_capsule_cuboid)); the nearest point of a
+    /// point cloud (ties to the first given). An empty point cloud has distance `+∞` (its
+    /// witnesses are then the link's first end point and its normal `+z`).
     ///
     /// # Performance
     /// Closed forms: 5–20 ns per segment pair (one per window edge). GJK: a few hundred ns.
-    /// Never allocates.
+    /// A point cloud: a branch-and-bound search of its tree, `O(log N)` leaves. Never
+    /// allocates.
     #[inline]
     pub fn contact(&self, link: &LinkShape) -> Proximity {
+        if let Geometry::Cloud(cloud) = &self.geometry {
+            return match self.cloud_nearest(cloud, link, f64::INFINITY, &[], 0.0) {
+                Some(hit) => self.cloud_contact(link, &hit),
+                None => {
+                    let at = link.bounding_point();
+                    Proximity {
+                        distance: f64::INFINITY,
+                        link_point: at,
+                        obstacle_point: at,
+                        normal: Vector3::z(),
+                    }
+                }
+            };
+        }
         match link {
             LinkShape::Capsule(c) => self.contact_capsule(c),
             LinkShape::Polytope(p) => self.contact_polytope(p),
@@ -827,17 +1016,10 @@ impl Obstacle {
 
     fn contact_bare_polytope(&self, link: &LinkPolytope) -> Proximity {
         let center = link.pose() * link.model_center();
-        let bound = (&center, link.bounding_sphere().1);
         let (pose, axes) = (link.parry_pose(), link.axes());
-        let around = |core: &Capsule| -> Proximity {
-            let p = match link.kind() {
-                PolytopeKind::Cuboid(s) => contact_capsule_polytope(core, s, pose, bound, axes),
-                PolytopeKind::Polyhedron(s) => contact_capsule_polytope(core, s, pose, bound, axes),
-                PolytopeKind::Flat(s) => contact_capsule_polytope(core, s, pose, bound, axes),
-            };
-            swapped(p)
-        };
+        let around = |core: &Capsule| -> Proximity { polytope_around(link, core) };
         match &self.geometry {
+            Geometry::Cloud(_) => unreachable!("`contact` measures a point cloud itself"),
             Geometry::Point { world, .. } => around(&Capsule::segment(*world, *world)),
             Geometry::Segment { world, .. } => around(&Capsule::segment(world[0], world[1])),
             Geometry::Window { world } => {
@@ -902,6 +1084,7 @@ impl Obstacle {
             Geometry::Capsule { local, world } => {
                 contact_capsule_capsule(link, &world[0], &world[1], local.radius)
             }
+            Geometry::Cloud(_) => unreachable!("`contact` measures a point cloud itself"),
             Geometry::Polytope(poly) => {
                 let (pose, axes) = (&self.parry_pose, poly.axes());
                 let (center, radius) = (&self.bound_world, self.bound_radius);
@@ -915,5 +1098,105 @@ impl Obstacle {
                 }
             }
         }
+    }
+}
+
+impl Obstacle {
+    /// The cloud's point nearest to `link` (world coordinates) among those at least
+    /// `suppress` from every point of `taken` (cloud frame), at distance `≤ threshold`.
+    ///
+    /// A capsule link is brought into the cloud's frame (exact bounds); a polytope link is
+    /// bounded by its bounding sphere and each point measured by the polytope–ball contact.
+    pub(crate) fn cloud_nearest(
+        &self,
+        cloud: &PointCloud,
+        link: &LinkShape,
+        threshold: f64,
+        taken: &[Point3<f64>],
+        suppress: f64,
+    ) -> Option<CloudHit> {
+        match link {
+            LinkShape::Capsule(c) => {
+                cloud.nearest(&self.to_cloud_frame(c), threshold, taken, suppress)
+            }
+            LinkShape::Polytope(p) => {
+                let (center, radius) = p.bounding_sphere();
+                let center = self.pose.inverse_transform_point(&center);
+                let reach = radius + cloud.radius();
+                cloud.nearest_by(
+                    threshold,
+                    taken,
+                    suppress,
+                    |b| b.distance_to_point(&center) - reach,
+                    |q| contact_polytope_ball(p, &(self.pose * q), cloud.radius()).distance,
+                )
+            }
+        }
+    }
+
+    /// A capsule in world coordinates, in the cloud's frame.
+    fn to_cloud_frame(&self, c: &Capsule) -> Capsule {
+        Capsule::new(
+            self.pose.inverse_transform_point(&c.a),
+            self.pose.inverse_transform_point(&c.b),
+            c.radius,
+        )
+    }
+
+    /// Cloud point `index` as a hit for `link` (world coordinates), if it exists.
+    pub(crate) fn cloud_point(
+        &self,
+        cloud: &PointCloud,
+        link: &LinkShape,
+        index: usize,
+    ) -> Option<CloudHit> {
+        match link {
+            LinkShape::Capsule(c) => {
+                let local = self.to_cloud_frame(c);
+                let inflate = local.radius + cloud.radius();
+                cloud.point(index, |q| {
+                    distance_segment_point(&local.a, &local.b, q) - inflate
+                })
+            }
+            LinkShape::Polytope(p) => cloud.point(index, |q| {
+                contact_polytope_ball(p, &(self.pose * q), cloud.radius()).distance
+            }),
+        }
+    }
+
+    /// The [`Proximity`] of `link` (world coordinates) and one cloud point, in the world.
+    pub(crate) fn cloud_contact(&self, link: &LinkShape, hit: &CloudHit) -> Proximity {
+        let radius = self.cloud().map_or(0.0, PointCloud::radius);
+        let center = self.pose * hit.point;
+        match link {
+            LinkShape::Capsule(c) => contact_capsule_ball(c, &center, radius),
+            LinkShape::Polytope(p) => contact_polytope_ball(p, &center, radius),
+        }
+    }
+}
+
+/// A bare polytope link (its radius not added) against an obstacle capsule `core`: the
+/// capsule–polytope query with the roles swapped.
+fn polytope_around(link: &LinkPolytope, core: &Capsule) -> Proximity {
+    let center = link.pose() * link.model_center();
+    let bound = (&center, link.bounding_sphere().1);
+    let (pose, axes) = (link.parry_pose(), link.axes());
+    let p = match link.kind() {
+        PolytopeKind::Cuboid(s) => contact_capsule_polytope(core, s, pose, bound, axes),
+        PolytopeKind::Polyhedron(s) => contact_capsule_polytope(core, s, pose, bound, axes),
+        PolytopeKind::Flat(s) => contact_capsule_polytope(core, s, pose, bound, axes),
+    };
+    swapped(p)
+}
+
+/// A polytope link against a ball of `radius` around `center` (world coordinates), as
+/// against a sphere obstacle: the swapped capsule–polytope query, then the link's radius.
+fn contact_polytope_ball(link: &LinkPolytope, center: &Point3<f64>, radius: f64) -> Proximity {
+    let p = polytope_around(link, &Capsule::new(*center, *center, radius));
+    let r = link.total_radius();
+    Proximity {
+        distance: p.distance - r,
+        link_point: p.link_point - p.normal * r,
+        ..p
     }
 }

@@ -19,6 +19,7 @@ use nalgebra::{Point3, Vector3};
 
 /// A circle through the start point. See the module documentation.
 #[derive(Copy, Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Circle {
     /// The centre, offset from the start point (m).
     center: Vector3<f64>,

@@ -8,7 +8,7 @@
 //!
 //! Between two keys `R₀` (at `t₀`) and `R₁` (at `t₁`) the orientation turns about one fixed
 //! world axis by the shortest angle, on the quintic time law
-//! ([`quintic`](super::quintic::quintic)):
+//! ([`quintic`](super::quintic::quintic())):
 //!
 //! ```text
 //! R(t) = Exp(σ(t) w) R₀,   w = log(R₁ R₀ᵀ),   ω(t) = σ̇(t) w,   ω̇(t) = σ̈(t) w
@@ -45,6 +45,7 @@ impl OrientationPoint {
 
 /// What orientation a path asks for over time.
 #[derive(Clone, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum OrientationProfile {
     /// The start orientation, held (every path's default).
     #[default]

@@ -28,6 +28,7 @@ from . import paths
 from ._aloa import (
     SETTING_NAMES,
     SETTINGS,
+    STEP_STATUSES,
     AloaError,
     Box,
     Capsule,
@@ -40,6 +41,7 @@ from ._aloa import (
     Path,
     PerformanceWarning,
     Point,
+    PointCloud,
     QpResult,
     QpSolver,
     Robot,
@@ -63,6 +65,7 @@ from ._campaign import campaign
 __all__ = [
     "SETTINGS",
     "SETTING_NAMES",
+    "STEP_STATUSES",
     "AloaError",
     "Box",
     "Capsule",
@@ -75,6 +78,7 @@ __all__ = [
     "Path",
     "PerformanceWarning",
     "Point",
+    "PointCloud",
     "QpResult",
     "QpSolver",
     "Robot",
@@ -102,7 +106,7 @@ def __getattr__(name: str) -> Any:
     # stay optional.
     import importlib
 
-    if name in ("plot", "cli", "viewer"):
+    if name in ("plot", "cli", "viewer", "campaign_data"):
         return importlib.import_module(f"{__name__}.{name}")
     if name == "view":
         return importlib.import_module(f"{__name__}.viewer").view

@@ -63,6 +63,9 @@ def campaign(
     start_clearance: float = 0.12,
     progress: bool | Any = True,
     solver: str | None = None,
+    workers: int = 1,
+    ray: str | None = None,
+    batch: int | None = None,
     **settings: Any,
 ) -> dict[str, Any]:
     """Runs every scheme on ``scenes`` random scenes and returns the table as a dict.
@@ -77,14 +80,26 @@ def campaign(
     nothing, a callable gets ``(done, total)`` after every run. Ctrl-C stops the campaign and
     returns what finished (``result["interrupted"]`` is then ``True``).
 
+    ``workers``: 1 runs in this thread; ``n > 1`` runs on a pool of ``n`` threads, ``0`` one
+    per core, with the GIL released. The runs are independent and each a pure function of
+    its scene, so the records are the serial ones (but for ``wall_time_s``), in the same
+    order; Ctrl-C lets the runs under way finish and keeps every run that finished.
+
     Returns a dict with ``table`` (per scheme: the shares of runs that ``penetrated``, went
     ``under_d_inner`` and ``under_half_d_inner``, ``min_distance_median`` and ``_worst``,
     ``lost_track`` (tip error over 1 mm), ``clear_runs`` and ``clear_lost_track`` (runs whose
     free motion stays at least ``d_inner`` from every obstacle), ``broke_limit`` (q, dq or
     ddq), ``broke_position_limit``, ``worst_position_excess`` and ``status_shares`` of all
     steps), ``runs`` (one record per run), ``markdown`` (the table), and what it ran
-    (``robot``, ``scenes``, ``seed``, ``dt``, ``paths``, ``schemes``, ``runs_done``,
-    ``interrupted``).
+    (``robot``, ``scenes``, ``seed``, ``dt``, ``paths``, ``schemes``, ``settings`` — every
+    setting the runs share —, ``workers``, ``runs_done``, ``interrupted``).
+    ``ray``: the address of a Ray cluster (``"auto"``, ``"ray://head:10001"``; ``"local"``
+    starts one here; a Ray already initialised in this process is used as it is) to fan the
+    scenes out over, in batches of ``batch`` scenes (default: at least 16, about four
+    batches per CPU of the cluster). The records are the local ones, in the same order;
+    ``result["ray"]`` says how it was split. Needs ``aloa[ray]``.
+
+    :mod:`aloa.campaign_data` turns it into a table of one row per run (Arrow, Parquet).
     """
     if progress is True:
         callback: Any = _bar(sys.stderr)
@@ -94,8 +109,7 @@ def campaign(
         callback = progress
     else:
         raise ValueError("progress: expected True, False or a callable (done, total)")
-    return run_campaign(
-        robot,
+    kwargs: dict[str, Any] = dict(
         scenes=scenes,
         seed=seed,
         schemes=list(schemes),
@@ -106,10 +120,31 @@ def campaign(
         radius=radius,
         clearance=clearance,
         start_clearance=start_clearance,
-        progress=callback,
         solver=solver,
         **settings,
     )
+    workers = _workers(workers)
+    if ray is not None:
+        if not isinstance(ray, str) or not ray:
+            raise ValueError(f"ray: expected a cluster address or 'local', got {ray!r}")
+        if workers != 1:
+            raise ValueError("workers: a campaign on Ray runs one scene batch per Ray CPU")
+        if batch is not None and (
+            isinstance(batch, bool) or not isinstance(batch, int) or batch < 1
+        ):
+            raise ValueError(f"batch: expected a count >= 1, got {batch!r}")
+        from ._campaign_ray import run_on_ray
+
+        return run_on_ray(robot, ray, batch, callback, kwargs)
+    if batch is not None:
+        raise ValueError("batch: only a campaign on Ray (ray=...) runs in batches")
+    return run_campaign(robot, progress=callback, workers=workers, **kwargs)
+
+
+def _workers(workers: Any) -> int:
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 0:
+        raise ValueError(f"workers: expected a count >= 0 (0: one per core), got {workers!r}")
+    return workers
 
 
 def markdown(result: dict[str, Any]) -> str:
