@@ -3,7 +3,10 @@
 //!
 //! - fig3 and fig7: the 10 001 QPs of the paper's ALOA runs at dt = 1 ms
 //!   (`Controller::last_qp`), in step order;
-//! - the hard collection (`assets/hard_qps/`): 1 097 QPs, the recorded runs in step order.
+//! - the hard collection (`assets/hard_qps/`): 1 109 QPs, the recorded runs in step order;
+//! - QPs of `cbf` steps (the first level's: tracking exact, barrier rows, viable bounds):
+//!   fig3 and fig7 under `cbf` at dt = 1 ms, and a hostile PA10 run (the elbow started
+//!   0.2 rad past its limit, two joints faster than allowed) along fig5's path, 4 001 steps.
 //!
 //! Each pass runs every solver over the whole sequence in turn (its own state stays in
 //! cache, as in a control loop; the turns alternate pass by pass, so that load on the
@@ -26,7 +29,10 @@ use std::collections::HashMap;
 use std::hint::black_box;
 use std::time::Instant;
 
-use aloa_core::{scenario, Controller, Path, PcSettings, PcSolver, QpProblem, QpStatus, Robot};
+use aloa_core::{
+    scenario, Controller, ControllerSettings, Path, PcSettings, PcSolver, QpProblem, QpStatus,
+    Robot, Scheme,
+};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, SupportedConeT,
@@ -66,14 +72,52 @@ struct Set {
 
 fn recorded(name: &'static str) -> Set {
     let robot = Robot::pa10();
-    let sc = scenario(name).unwrap();
+    let home = robot.home().as_slice().to_vec();
+    let settings = scenario(name).unwrap().settings();
+    record(name, name, settings, home, vec![0.0; robot.dof()], 10_001)
+}
+
+/// fig3, fig7 under `cbf`, and the hostile PA10 run along fig5's path (module docs).
+fn recorded_cbf() -> [Set; 3] {
+    let robot = Robot::pa10();
+    let cbf = ControllerSettings {
+        scheme: Scheme::Cbf,
+        dt: 1e-3,
+        ..ControllerSettings::default()
+    };
+    let home = robot.home().as_slice().to_vec();
+    let lim = robot.limits();
+    let mut beyond = home.clone();
+    beyond[3] = lim.q_max[3] + 0.2;
+    let mut fast = vec![0.0; robot.dof()];
+    fast[1] = 1.3 * lim.dq_max[1];
+    fast[5] = -1.2 * lim.dq_max[5];
+    let rest = vec![0.0; robot.dof()];
+    [
+        record("cbf fig3", "fig3", cbf.clone(), home.clone(), rest.clone(), 10_001),
+        record("cbf fig7", "fig7", cbf.clone(), home, rest, 10_001),
+        record("cbf hostile", "fig5", cbf, beyond, fast, 4_001),
+    ]
+}
+
+/// The QPs (`Controller::last_qp`) of a run of `steps` steps along `scenario`'s path and
+/// scene with `settings`, from `(q, dq)`, at dt = 1 ms.
+fn record(
+    name: &'static str,
+    scenario_name: &str,
+    settings: ControllerSettings,
+    mut q: Vec<f64>,
+    mut dq: Vec<f64>,
+    steps: usize,
+) -> Set {
+    let robot = Robot::pa10();
+    let sc = scenario(scenario_name).unwrap();
     let path = sc.path.curve();
-    let mut ctrl = Controller::new(&robot, &sc.obstacle.scene(), sc.settings()).unwrap();
-    let (mut q, mut dq) = (robot.home().as_slice().to_vec(), vec![0.0; robot.dof()]);
+    let mut ctrl = Controller::new(&robot, &sc.obstacle.scene(), settings).unwrap();
     let start = ctrl.kinematics_at(&q).tip_position();
     let dt = 1e-3;
-    let mut items = Vec::with_capacity(10_001);
-    for k in 0..=10_000 {
+    let mut items = Vec::with_capacity(steps);
+    for k in 0..steps {
         let p = path.evaluate(k as f64 * dt, &start);
         ctrl.step(&q, &dq, &p.r, &p.dr, &p.ddr).unwrap();
         items.push(Item {
@@ -692,7 +736,13 @@ fn targets(name: &str, rows: &[Row]) -> String {
     let clarabel = find("Clarabel");
     let (am, ax) = (pct(&aloa.times_ns, 0.5), pct(&aloa.times_ns, 1.0));
     let (dm, dx) = (pct(&daqp.times_ns, 0.5), pct(&daqp.times_ns, 1.0));
-    let verdict = |ok: bool| if ok { "met" } else { "**missed**" };
+    // The cbf sets have no target of their own: said as ahead or behind.
+    let verdict = |ok: bool| match (name.starts_with("cbf"), ok) {
+        (false, true) => "met",
+        (false, false) => "**missed**",
+        (true, true) => "ahead (no target)",
+        (true, false) => "behind (no target)",
+    };
     if name == "hard collection" {
         let ap99 = pct(&aloa.times_ns, 0.99);
         let (cm, cx) = (pct(&clarabel.times_ns, 0.5), pct(&clarabel.times_ns, 1.0));
@@ -736,7 +786,15 @@ fn main() {
     let passes = if quick { 1 } else { PASSES };
     let load = |s: &str| format!("{s}: {}", std::fs::read_to_string("/proc/loadavg").unwrap_or_default().trim());
     let load_start = load("at start");
-    let sets = [recorded("fig3"), recorded("fig7"), hard()];
+    let [cbf3, cbf7, cbf_hostile] = recorded_cbf();
+    let sets = [
+        recorded("fig3"),
+        recorded("fig7"),
+        hard(),
+        cbf3,
+        cbf7,
+        cbf_hostile,
+    ];
     let mut out = String::new();
     let mut goals = String::from("| target | measured | verdict |\n|---|---|---|\n");
     for set in &sets {

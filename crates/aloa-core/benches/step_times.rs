@@ -1,12 +1,16 @@
 //! Step-time distributions (p50, p99, p99.9, max) of whole control ticks and of the QP
 //! solves of the hard collection, one run:
 //!
-//! - the paper's runs: the five ALOA scenarios at dt = 1 ms (10 001 steps each);
+//! - the paper's runs: the five ALOA scenarios at dt = 1 ms (10 001 steps each), under
+//!   their scheme (`aloa`) and under `cbf` (the default scheme) on the same paths and
+//!   scenes;
 //! - real-robot runs: arms driven into hostile states at dt = 1 ms for 4 s — a joint
 //!   started beyond its limit, joints started faster than their velocity limit, an
 //!   obstacle on the path, and the three at once — on the embedded Panda and PA10 and,
 //!   when `EXAMPLE_ROBOT_DATA` names example-robot-data's `robots/` directory, on nine of
-//!   its URDF arms (no acceleration limits; the flange as the tip);
+//!   its URDF arms (the flange as the tip), each under `aloa` and `cbf`; the URDF arms have
+//!   no acceleration limits, which `aloa` runs without and `cbf` needs: it gets ±10 rad/s²
+//!   where a joint has none;
 //! - the hard collection (`assets/hard_qps/`): each QP solved cold, and warm along the
 //!   recorded runs.
 //!
@@ -24,8 +28,8 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use aloa_core::{
-    ClarabelOracle, Controller, ControllerSettings, CurveShape, Obstacle, Path, PathPoint,
-    PcSettings, PcSolver, PlanarCurve, Robot, Scene, Scheme, SCENARIOS,
+    ClarabelOracle, Controller, ControllerSettings, CurveShape, LimitsUpdate, Obstacle, Path,
+    PathPoint, PcSettings, PcSolver, PlanarCurve, Robot, Scene, Scheme, SCENARIOS,
 };
 use nalgebra::{Point3, Vector3};
 
@@ -134,18 +138,24 @@ fn time_run(run: &Run, passes: usize) -> (Vec<u64>, HashMap<&'static str, usize>
     (best, statuses)
 }
 
-fn paper_runs() -> Vec<Run> {
+/// The paper's ALOA scenarios under `scheme` (`None`: their own).
+fn paper_runs(scheme: Option<Scheme>) -> Vec<Run> {
     SCENARIOS
         .iter()
         .filter(|sc| sc.scheme == Scheme::Aloa)
         .map(|sc| {
             let robot = Robot::pa10();
+            let settings = ControllerSettings {
+                scheme: scheme.unwrap_or(sc.scheme),
+                dt: 1e-3,
+                ..sc.settings()
+            };
             Run {
-                name: sc.name.to_string(),
+                name: format!("{} {}", sc.name, settings.scheme.as_str()),
                 q0: robot.home().as_slice().to_vec(),
                 dq0: vec![0.0; robot.dof()],
                 scene: sc.obstacle.scene(),
-                settings: sc.settings(),
+                settings,
                 path: sc.path.curve(),
                 robot,
                 dt: 1e-3,
@@ -155,8 +165,30 @@ fn paper_runs() -> Vec<Run> {
         .collect()
 }
 
-/// The hostile runs of one robot (the harvesting script's four variants).
-fn hostile_runs(name: &str, robot: &Robot, seed: u64) -> Vec<Run> {
+/// `robot` with ±10 rad/s² on the joints without an acceleration limit (`cbf` needs one).
+fn with_acceleration_limits(robot: &Robot) -> Robot {
+    let lim = robot.limits();
+    let fill = |v: &nalgebra::DVector<f64>, x: f64| -> Vec<f64> {
+        v.iter()
+            .map(|&l| if l.is_finite() { l } else { x })
+            .collect()
+    };
+    robot
+        .clone()
+        .with_limits(&LimitsUpdate {
+            ddq_min: Some(fill(&lim.ddq_min, -10.0)),
+            ddq_max: Some(fill(&lim.ddq_max, 10.0)),
+            ..LimitsUpdate::default()
+        })
+        .unwrap()
+}
+
+/// The hostile runs of one robot (the harvesting script's four variants) under `scheme`.
+fn hostile_runs(name: &str, robot: &Robot, seed: u64, scheme: Scheme) -> Vec<Run> {
+    let robot = &match scheme {
+        Scheme::Cbf => with_acceleration_limits(robot),
+        _ => robot.clone(),
+    };
     let mut out = Vec::new();
     for (v, variant) in ["beyond_limit", "fast_start", "obstacle", "all"]
         .iter()
@@ -206,8 +238,12 @@ fn hostile_runs(name: &str, robot: &Robot, seed: u64) -> Vec<Run> {
             ..PlanarCurve::new(CurveShape::Circle { radius: 0.15 })
         };
         let scene = if matches!(*variant, "obstacle" | "all") {
-            let mut ctrl =
-                Controller::new(robot, &Scene::new(vec![]), ControllerSettings::default()).unwrap();
+            // For the kinematics only (aloa needs no acceleration limits).
+            let kinematics_only = ControllerSettings {
+                scheme: Scheme::Aloa,
+                ..ControllerSettings::default()
+            };
+            let mut ctrl = Controller::new(robot, &Scene::new(vec![]), kinematics_only).unwrap();
             let start = ctrl.kinematics_at(&q).tip_position();
             let on_path = path.evaluate(0.3 * path.duration, &start).r;
             let mid = &robot.chain_points()[robot.chain_points().len() / 2];
@@ -221,10 +257,14 @@ fn hostile_runs(name: &str, robot: &Robot, seed: u64) -> Vec<Run> {
             Scene::new(vec![])
         };
         out.push(Run {
-            name: format!("{name} {variant}"),
+            name: format!("{name} {} {variant}", scheme.as_str()),
             robot: robot.clone(),
             scene,
-            settings: ControllerSettings::default(),
+            settings: ControllerSettings {
+                scheme,
+                dt: 1e-3,
+                ..ControllerSettings::default()
+            },
             q0: q,
             dq0: dq,
             path,
@@ -237,14 +277,20 @@ fn hostile_runs(name: &str, robot: &Robot, seed: u64) -> Vec<Run> {
 
 fn robot_runs() -> (Vec<Run>, String) {
     let mut runs = Vec::new();
-    runs.extend(hostile_runs("pa10", &Robot::pa10(), 1));
-    runs.extend(hostile_runs("panda", &Robot::panda(), 2));
+    for scheme in [Scheme::Aloa, Scheme::Cbf] {
+        runs.extend(hostile_runs("pa10", &Robot::pa10(), 1, scheme));
+        runs.extend(hostile_runs("panda", &Robot::panda(), 2, scheme));
+    }
     let note = match std::env::var_os("EXAMPLE_ROBOT_DATA") {
         Some(dir) => {
             let dir = std::path::PathBuf::from(dir);
             for (i, (name, rel, base, tip)) in URDF_ARMS.iter().enumerate() {
                 match Robot::from_urdf_file(dir.join(rel), *base, Some(tip)) {
-                    Ok(robot) => runs.extend(hostile_runs(name, &robot, 10 + i as u64)),
+                    Ok(robot) => {
+                        for scheme in [Scheme::Aloa, Scheme::Cbf] {
+                            runs.extend(hostile_runs(name, &robot, 10 + i as u64, scheme));
+                        }
+                    }
                     Err(e) => eprintln!("{name}: {e}"),
                 }
             }
@@ -287,26 +333,38 @@ fn main() {
     let mut table = String::from(
         "| sequence | steps | p50 (µs) | p99 | p99.9 | max | statuses |\n|---|---:|---:|---:|---:|---:|---|\n",
     );
-    // The paper's runs.
-    let mut all_paper = Vec::new();
-    for run in paper_runs() {
-        let (t, s) = time_run(&run, passes);
-        table += &row(
-            &format!("paper {}", run.name),
-            t.len(),
-            t.clone(),
-            &statuses(&s),
+    // The paper's runs, under their scheme and under cbf.
+    for scheme in [None, Some(Scheme::Cbf)] {
+        let mut all_paper = Vec::new();
+        for run in paper_runs(scheme) {
+            let (t, s) = time_run(&run, passes);
+            table += &row(
+                &format!("paper {}", run.name),
+                t.len(),
+                t.clone(),
+                &statuses(&s),
+            );
+            all_paper.extend(t);
+        }
+        let label = format!(
+            "**paper, all five, {}**",
+            scheme.map_or("aloa", Scheme::as_str)
         );
-        all_paper.extend(t);
+        table += &row(&label, all_paper.len(), all_paper, "");
     }
-    table += &row("**paper, all five**", all_paper.len(), all_paper, "");
     // Real robots in hostile states.
     let (runs, note) = robot_runs();
     let mut all_robots = Vec::new();
     let mut by_robot: Vec<(String, Vec<u64>, HashMap<&'static str, usize>)> = Vec::new();
+    let mut by_scheme: HashMap<&'static str, Vec<u64>> = HashMap::new();
     for run in &runs {
         let (t, s) = time_run(run, passes);
-        let robot = run.name.split(' ').next().unwrap_or("").to_string();
+        by_scheme
+            .entry(run.settings.scheme.as_str())
+            .or_default()
+            .extend(&t);
+        // "robot scheme": the rows group a robot's four variants under one scheme.
+        let robot = run.name.rsplit_once(' ').map_or("", |(r, _)| r).to_string();
         match by_robot.last_mut() {
             Some((r, times, st)) if *r == robot => {
                 times.extend(&t);
@@ -325,6 +383,10 @@ fn main() {
             t,
             &statuses(&s),
         );
+    }
+    for scheme in ["aloa", "cbf"] {
+        let t = by_scheme.remove(scheme).unwrap_or_default();
+        table += &row(&format!("**real robots, {scheme}**"), t.len(), t, &note);
     }
     table += &row("**real robots, all**", all_robots.len(), all_robots, &note);
     // The hard collection: cold, warm along the recorded runs, and Clarabel.

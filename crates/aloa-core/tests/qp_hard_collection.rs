@@ -11,13 +11,20 @@
 //!   (`common::reference_polish`, independent of the crate);
 //! - where Clarabel reports infeasibility, it reports `Infeasible` within dozens of units
 //!   of work, with a certificate this file checks itself.
+//!
+//! The same holds, by the same checks, on QP sequences of `cbf` steps made here (the first
+//! level's QPs: tracking exact, barrier rows, viable bounds) on the paper's paths and from
+//! hostile starts.
 
 // Index loops keep the Farkas sum readable as written in the module docs.
 #![allow(clippy::needless_range_loop)]
 
 mod common;
 
-use aloa_core::{Certificate, ClarabelOracle, PcSettings, PcSolver, QpProblem, QpStatus};
+use aloa_core::{
+    scenario, Certificate, ClarabelOracle, Controller, ControllerSettings, Path, PcSettings,
+    PcSolver, QpProblem, QpStatus, Robot, Scheme,
+};
 use common::qp_collection::{load_collection, HardQp};
 use common::{max_abs_diff, primal_violation, reference_polish};
 use std::collections::BTreeMap;
@@ -310,4 +317,82 @@ fn the_iiwa14_relaxed_qp_is_solved_in_dozens_of_units_of_work() {
     assert!(inf_norm(&x_ref) > 1e4, "the case's |x| is ~1.8e4");
     let gap = max_abs_diff(pc.x(), &x_ref) / inf_norm(&x_ref);
     assert!(gap <= X_TOL, "gap {gap:e}");
+}
+
+/// The first-level QPs of a `cbf` controller along `name`'s path from `(q0, dq0)`, at
+/// dt = 10 ms, as unrecorded members (Clarabel's verdict is taken as it comes).
+fn cbf_sequence(
+    name: &str,
+    robot: &Robot,
+    q0: Vec<f64>,
+    dq0: Vec<f64>,
+    steps: usize,
+) -> Vec<HardQp> {
+    let sc = scenario(name).unwrap();
+    let settings = ControllerSettings {
+        scheme: Scheme::Cbf,
+        dt: 0.01,
+        ..ControllerSettings::default()
+    };
+    let mut ctrl = Controller::new(robot, &sc.obstacle.scene(), settings).unwrap();
+    let path = sc.path.curve();
+    let (mut q, mut dq) = (q0, dq0);
+    let start = ctrl.kinematics_at(&q).tip_position();
+    let mut out = Vec::with_capacity(steps);
+    for k in 0..steps {
+        let p = path.evaluate(k as f64 * 0.01, &start);
+        ctrl.step(&q, &dq, &p.r, &p.dr, &p.ddr).unwrap();
+        let problem = ctrl.last_qp().clone();
+        let expect = ClarabelOracle::for_problem(&problem).solve(&problem).status;
+        out.push(HardQp {
+            name: format!("cbf {name} step {k}"),
+            family: "cbf".into(),
+            expect: expect.as_str().into(),
+            sequence: Some((format!("cbf {name}"), k)),
+            problem,
+        });
+        aloa_core::sim::integrate(&mut q, &mut dq, ctrl.ddq(), 0.01);
+    }
+    out
+}
+
+#[test]
+fn cbf_step_sequences_warm_agree_with_clarabel() {
+    let robot = Robot::pa10();
+    let home = robot.home().as_slice().to_vec();
+    // Hostile: the elbow 0.2 rad past its upper limit and two joints faster than allowed.
+    let lim = robot.limits();
+    let mut beyond = home.clone();
+    beyond[3] = lim.q_max[3] + 0.2;
+    let mut fast = vec![0.0; robot.dof()];
+    fast[1] = 1.3 * lim.dq_max[1];
+    fast[5] = -1.2 * lim.dq_max[5];
+    let runs = [
+        cbf_sequence("fig3", &robot, home.clone(), vec![0.0; 8], 601),
+        cbf_sequence("fig7", &robot, home.clone(), vec![0.0; 8], 601),
+        cbf_sequence("fig5", &robot, beyond, fast, 300),
+    ];
+    let mut failures = Vec::new();
+    let mut counts = BTreeMap::<&str, usize>::new();
+    for run in &runs {
+        let mut pc = PcSolver::for_problem(&run[0].problem, PcSettings::default()).unwrap();
+        for h in run {
+            let info = pc.solve(&h.problem);
+            let (status, reference) = reference(h, pc.x());
+            *counts.entry(status.as_str()).or_default() += 1;
+            if info.iterations > ANY_WORK {
+                failures.push(format!("{}: {} units of work", h.name, info.iterations));
+            }
+            let x_ref = reference.map(|(x, _)| x);
+            if let Err(e) = check(h, &pc, info.status, x_ref.as_deref()) {
+                failures.push(format!("{}: {e} ({info:?})", h.name));
+            }
+        }
+    }
+    eprintln!("cbf QPs by Clarabel's verdict: {counts:?}");
+    assert!(
+        counts.get("solved").copied().unwrap_or(0) > 1000,
+        "{counts:?}"
+    );
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
