@@ -43,6 +43,19 @@ pub(super) struct KktSolve {
     res: Vec<f64>,
 }
 
+/// `res = rhs - K sol` for the row-major `K` (`rhs.len()` square); returns `max |resᵢ|`.
+fn kkt_residual(kmat: &[f64], rhs: &[f64], sol: &[f64], res: &mut [f64]) -> f64 {
+    let big_n = rhs.len();
+    let mut worst = 0.0f64;
+    for i in 0..big_n {
+        let row = &kmat[i * big_n..(i + 1) * big_n];
+        let ri = rhs[i] - row.iter().zip(sol.iter()).map(|(a, b)| a * b).sum::<f64>();
+        res[i] = ri;
+        worst = worst.max(ri.abs());
+    }
+    worst
+}
+
 impl KktSolve {
     pub fn new(n: usize, m: usize, cap: usize) -> Self {
         let len = n + m + cap;
@@ -144,43 +157,54 @@ impl KktSolve {
             rhs[row] = s;
         }
         let scale = kmat.iter().fold(1.0f64, |acc, v| acc.max(v.abs()));
-        let delta = KKT_REG * scale;
-        let lu = &mut self.lu[..big_n * big_n];
-        lu.copy_from_slice(kmat);
-        for i in 0..big_n {
-            lu[i * big_n + i] += if i < nf { delta } else { -delta };
-        }
-        let piv = &mut self.piv[..big_n];
-        if !lu_factor(lu, big_n, piv) {
-            return false;
-        }
-        let sol = &mut self.sol[..big_n];
-        sol.copy_from_slice(rhs);
-        lu_solve(lu, big_n, piv, sol);
-        let res = &mut self.res[..big_n];
         let rhs_norm = rhs.iter().fold(0.0f64, |acc, v| acc.max(v.abs()));
-        for _ in 0..KKT_REFINE {
-            let mut worst = 0.0f64;
+        let lu = &mut self.lu[..big_n * big_n];
+        let piv = &mut self.piv[..big_n];
+        let sol = &mut self.sol[..big_n];
+        let res = &mut self.res[..big_n];
+        // Regularized first (it keeps the factorization of a rank-deficient J usable);
+        // where refinement cannot undo it — a weakly determined row whose multiplier is
+        // ~1e9 — the system as it is, but only with Q positive on the free variables (a
+        // diagonal Q here), where a singular system means dependent rows: there the
+        // unregularized solve could return a point that only the rounding of its own huge
+        // terms lets pass the stopping test.
+        let definite = dims.diagonal_q
+            && self.free_idx[..nf]
+                .iter()
+                .all(|&f| problem.Q[(f, f)] > 0.0 && problem.Q[(f, f)].is_finite());
+        for reg in [KKT_REG, 0.0] {
+            let delta = reg * scale;
+            lu.copy_from_slice(kmat);
             for i in 0..big_n {
-                let row = &kmat[i * big_n..(i + 1) * big_n];
-                let ri = rhs[i] - row.iter().zip(sol.iter()).map(|(a, b)| a * b).sum::<f64>();
-                res[i] = ri;
-                worst = worst.max(ri.abs());
+                lu[i * big_n + i] += if i < nf { delta } else { -delta };
             }
-            if worst <= 1e-15 * (scale + rhs_norm) {
-                break;
+            if !lu_factor(lu, big_n, piv) {
+                return false;
             }
-            lu_solve(lu, big_n, piv, res);
-            let mut step = 0.0f64;
-            let mut size = 1.0f64;
-            for (s, d) in sol.iter_mut().zip(res.iter()) {
-                *s += d;
-                step = step.max(d.abs());
-                size = size.max(s.abs());
+            sol.copy_from_slice(rhs);
+            lu_solve(lu, big_n, piv, sol);
+            for _ in 0..KKT_REFINE {
+                let worst = kkt_residual(kmat, rhs, sol, res);
+                if worst <= 1e-15 * (scale + rhs_norm) {
+                    break;
+                }
+                lu_solve(lu, big_n, piv, res);
+                let mut step = 0.0f64;
+                let mut size = 1.0f64;
+                for (s, d) in sol.iter_mut().zip(res.iter()) {
+                    *s += d;
+                    step = step.max(d.abs());
+                    size = size.max(s.abs());
+                }
+                // Stop once corrections are at rounding level: the residual itself cannot
+                // fall below ~N·eps·|K||z|.
+                if step <= 1e-14 * size {
+                    break;
+                }
             }
-            // Stop once corrections are at rounding level: the residual itself cannot
-            // fall below ~N·eps·|K||z|.
-            if step <= 1e-14 * size {
+            let size = sol.iter().fold(1.0f64, |acc, v| acc.max(v.abs()));
+            let refined = kkt_residual(kmat, rhs, sol, res) <= 1e-12 * (scale * size + rhs_norm);
+            if delta == 0.0 || refined || !definite {
                 break;
             }
         }
