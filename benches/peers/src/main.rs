@@ -3,7 +3,7 @@
 //!
 //! - fig3 and fig7: the 10 001 QPs of the paper's ALOA runs at dt = 1 ms
 //!   (`Controller::last_qp`), in step order;
-//! - the hard collection (`assets/hard_qps/`): 1 109 QPs, the recorded runs in step order;
+//! - the hard collection (`assets/hard_qps/`), the recorded runs in step order;
 //! - QPs of `cbf` steps (the first level's: tracking exact, barrier rows, viable bounds):
 //!   fig3 and fig7 under `cbf` at dt = 1 ms, and a hostile PA10 run (the elbow started
 //!   0.2 rad past its limit, two joints faster than allowed) along fig5's path, 4 001 steps.
