@@ -1,17 +1,37 @@
-//! Desired tip paths with exact first and second derivatives (SPEC §5).
+//! Desired tip paths with exact first and second derivatives (SPEC §5), and their
+//! orientation.
 //!
 //! A [`Path`] gives the tip reference `r_d(t)`, `dr_d(t)`, `ddr_d(t)` relative to a start
-//! point (the tip's initial position). Provided:
+//! point (the tip's initial position), and an orientation `R_d(t)` with its angular
+//! velocity and acceleration (world frame) for a pose task. Provided:
 //!
 //! - [`PlanarCurve`]: the paper's circle, tricuspid (deltoid) and Rhodonea (rose), traced
 //!   once with the time law `phi(t) = 2π sin²(πt / (2T))` in a plane tilted by `tau` about x;
+//! - [`Circle`](circle::Circle): a circle about any centre, in any plane through the start
+//!   ([`circle`]);
 //! - [`WaypointPath`]: a C² cubic spline through user waypoints (chord-length parameter),
-//!   traversed with a quintic time law so velocity and acceleration start and end at zero.
+//!   traversed with a quintic time law so velocity and acceleration start and end at zero;
+//! - [`MoveSequence`](moves::MoveSequence): straight moves through waypoints, one duration
+//!   each, at rest at every waypoint; a line and holding still are its one-move cases
+//!   ([`moves`]);
+//! - [`Oriented`](orientation::Oriented): any of these with an orientation, constant or
+//!   slerped between keyed orientations ([`orientation`]); without one a path holds the
+//!   start orientation.
 //!
 //! Any type implementing [`Path`] can drive a simulation.
 
+pub mod circle;
+pub mod moves;
+pub mod orientation;
+pub mod quintic;
+
+pub use circle::Circle;
+pub use moves::MoveSequence;
+pub use orientation::{OrientationPoint, OrientationProfile, Oriented};
+
 use crate::error::AloaError;
-use nalgebra::{Point3, Vector3};
+use crate::memory::{try_filled, try_with_capacity, OutOfMemory};
+use nalgebra::{Point3, UnitQuaternion, Vector3};
 use std::f64::consts::PI;
 
 /// The reference at one instant: position, velocity, acceleration.
@@ -28,6 +48,12 @@ pub trait Path: Send + Sync {
     fn evaluate(&self, t: f64, start: &Point3<f64>) -> PathPoint;
     /// The time the path takes (s); it holds its final point afterwards.
     fn duration(&self) -> f64;
+    /// The orientation reference at time `t` for a path that starts at orientation `start`
+    /// (world frame). Derivatives are exact. By default a path holds `start`.
+    fn orientation(&self, t: f64, start: &UnitQuaternion<f64>) -> OrientationPoint {
+        let _ = t;
+        OrientationPoint::at_rest(*start)
+    }
 }
 
 /// The curves of SPEC §5.
@@ -72,7 +98,9 @@ impl PlanarCurve {
             duration: 10.0,
         }
     }
-    /// Checks sizes, tilt and duration are finite, sizes and duration positive.
+    /// Checks sizes, tilt and duration are finite, sizes and duration positive, and that no
+    /// evaluation of the path can overflow (a Rhodonea with `k = 1e300`, a duration of
+    /// 1e-300 s).
     pub fn validate(&self) -> Result<(), AloaError> {
         let bad = |name: &'static str, reason: &str| {
             Err(AloaError::InvalidSetting {
@@ -99,11 +127,59 @@ impl PlanarCurve {
         if !(self.duration.is_finite() && self.duration > 0.0) {
             return bad("duration", "must be finite and positive");
         }
+        // Bounds on |r − start|, |dr|, |ddr| over the whole path: if they are finite (with
+        // room for the sums in `evaluate`), no evaluation can overflow to inf or NaN.
+        let fits = |shape, duration| {
+            Self::bounds(shape, duration)
+                .iter()
+                .all(|b| *b <= f64::MAX / 16.0)
+        };
+        if !fits(self.shape, self.duration) {
+            // Name the parameter to change: the duration if the paper's 10 s would do, else
+            // k for a Rhodonea whose k = 0 would, else the size.
+            let name = match self.shape {
+                _ if fits(self.shape, 10.0) => "duration",
+                CurveShape::Rhodonea { a, .. }
+                    if fits(CurveShape::Rhodonea { a, k: 0.0 }, self.duration) =>
+                {
+                    "k"
+                }
+                _ => "size",
+            };
+            let [b0, b1, b2] = Self::bounds(self.shape, self.duration);
+            return Err(AloaError::InvalidSetting {
+                name,
+                reason: format!(
+                    "the path's position, velocity or acceleration would overflow \
+                     (bounds {b0:e} m, {b1:e} m/s, {b2:e} m/s²)"
+                ),
+            });
+        }
         Ok(())
     }
 
+    /// Upper bounds on `|r − start|`, `|dr|`, `|ddr|` over the whole path, for `shape`
+    /// traced in `duration` (`φ' ≤ π²/T`, `|φ''| ≤ π³/T²`).
+    fn bounds(shape: CurveShape, duration: f64) -> [f64; 3] {
+        let [b0, b1, b2] = Self::shape_bounds(shape);
+        let (dphi, ddphi) = (PI * PI / duration, PI.powi(3) / (duration * duration));
+        [b0, b1 * dphi, b2 * dphi * dphi + b1 * ddphi]
+    }
+
+    /// Upper bounds on `|(u, v)|` and its first and second derivatives in φ, over all φ.
+    fn shape_bounds(shape: CurveShape) -> [f64; 3] {
+        match shape {
+            CurveShape::Circle { radius: r } => [2.0 * r, r, r],
+            CurveShape::Tricuspid { a } => [6.0 * a, 4.0 * a, 6.0 * a],
+            CurveShape::Rhodonea { a, k } => {
+                let k1 = k.abs() + 1.0;
+                [2.0 * a, a * k1, a * k1 * k1]
+            }
+        }
+    }
+
     /// `(φ, φ', φ'')` of `φ(t) = 2π sin²(πt/(2T))`; held at 2π after `T`.
-    fn phase(&self, t: f64) -> (f64, f64, f64) {
+    pub(crate) fn phase(&self, t: f64) -> (f64, f64, f64) {
         let tt = self.duration;
         if t > tt {
             return (2.0 * PI, 0.0, 0.0);
@@ -194,8 +270,9 @@ impl WaypointPath {
     ///
     /// # Errors
     /// Fewer than one waypoint besides the origin, non-finite values, a non-positive
-    /// duration, two consecutive waypoints that coincide, or a path so long (beyond
-    /// ~1e154 m) that its spline would overflow.
+    /// duration, two consecutive waypoints that coincide, a path so long (beyond ~1e154 m)
+    /// that its spline would overflow, or one so fast for its duration that its velocity or
+    /// acceleration would; [`AloaError::OutOfMemory`] if its buffers cannot be allocated.
     pub fn new(waypoints: &[Vector3<f64>], duration: f64) -> Result<Self, AloaError> {
         if !(duration.is_finite() && duration > 0.0) {
             return Err(AloaError::InvalidSetting {
@@ -206,7 +283,7 @@ impl WaypointPath {
         if waypoints.iter().any(|w| !w.iter().all(|v| v.is_finite())) {
             return Err(AloaError::NotFinite { what: "waypoints" });
         }
-        let mut points = Vec::with_capacity(waypoints.len() + 1);
+        let mut points = try_with_capacity(waypoints.len().saturating_add(1), "waypoints")?;
         if waypoints.first().is_none_or(|w| w.norm() > 0.0) {
             points.push(Vector3::zeros());
         }
@@ -217,7 +294,8 @@ impl WaypointPath {
                 reason: "need at least one waypoint away from the start".into(),
             });
         }
-        let mut knots = vec![0.0];
+        let mut knots = try_with_capacity(points.len(), "waypoints")?;
+        knots.push(0.0);
         for w in points.windows(2) {
             let h = (w[1] - w[0]).norm();
             if h < 1e-9 {
@@ -237,18 +315,64 @@ impl WaypointPath {
                 reason: format!("the path is {length:e} m long; its square must be finite"),
             });
         }
-        let second = natural_spline_second_derivatives(&knots, &points);
-        Ok(Self {
+        let second = natural_spline_second_derivatives(&knots, &points)?;
+        let path = Self {
             knots,
             points,
             second,
             duration,
-        })
+        };
+        // |dr| ≤ B_v·max|ṡ| and |ddr| ≤ B_a·max|ṡ|² + B_v·max|s̈| over the whole path, with
+        // the spline's bounds B_v (slope) and B_a (curvature term) and the quintic time law's
+        // max|ṡ| = 15L/(8T), max|s̈| = 10L/(√3 T²): finite bounds mean no evaluation
+        // overflows.
+        let (b_v, b_a) = path.spline_bounds();
+        let (ds, dds) = (
+            1.875 * length / duration,
+            5.773_502_691_896_258 * length / (duration * duration),
+        );
+        let bounds = [b_v * ds, b_a * ds * ds + b_v * dds];
+        if !bounds.iter().all(|b| *b <= f64::MAX / 16.0) {
+            return Err(AloaError::InvalidSetting {
+                name: "duration",
+                reason: format!(
+                    "the path's velocity or acceleration would overflow (bounds {:e} m/s, {:e} m/s²); use a longer duration or closer waypoints",
+                    bounds[0], bounds[1]
+                ),
+            });
+        }
+        Ok(path)
+    }
+
+    /// Upper bounds on the spline's slope `|dp/ds|` and second derivative `|d²p/ds²|`.
+    fn spline_bounds(&self) -> (f64, f64) {
+        let curvature = self.second.iter().map(|m| m.norm()).fold(0.0, f64::max);
+        let slope = self
+            .knots
+            .windows(2)
+            .zip(self.points.windows(2))
+            .map(|(k, p)| {
+                let h = k[1] - k[0];
+                (p[1] - p[0]).norm() / h + curvature * h * 2.0 / 3.0
+            })
+            .fold(0.0, f64::max);
+        (slope, curvature)
     }
 
     /// Total chord length (m).
     pub fn length(&self) -> f64 {
         *self.knots.last().unwrap()
+    }
+
+    /// When the tip passes each point of the spline (s): the times at which the time law
+    /// reaches each knot. The first is the start point's, 0; the waypoints follow (the
+    /// first waypoint is that start point when it is the origin).
+    pub fn knot_times(&self) -> Vec<f64> {
+        let l = self.length();
+        self.knots
+            .iter()
+            .map(|&k| self.duration * quintic::quintic_inverse(k / l))
+            .collect()
     }
 
     /// Spline position and its first two derivatives in `s`.
@@ -275,15 +399,19 @@ impl WaypointPath {
 
 /// Second derivatives of the natural cubic spline through `points` at `knots`
 /// (tridiagonal solve, Thomas algorithm; ends have zero second derivative).
-fn natural_spline_second_derivatives(knots: &[f64], points: &[Vector3<f64>]) -> Vec<Vector3<f64>> {
+fn natural_spline_second_derivatives(
+    knots: &[f64],
+    points: &[Vector3<f64>],
+) -> Result<Vec<Vector3<f64>>, OutOfMemory> {
+    const WHAT: &str = "waypoint spline";
     let n = knots.len();
-    let mut m = vec![Vector3::zeros(); n];
+    let mut m = try_filled(n, Vector3::zeros(), WHAT)?;
     if n < 3 {
-        return m;
+        return Ok(m);
     }
-    let mut diag = vec![0.0; n];
-    let mut rhs = vec![Vector3::zeros(); n];
-    let mut upper = vec![0.0; n];
+    let mut diag = try_filled(n, 0.0, WHAT)?;
+    let mut rhs = try_filled(n, Vector3::zeros(), WHAT)?;
+    let mut upper = try_filled(n, 0.0, WHAT)?;
     for i in 1..n - 1 {
         let (h0, h1) = (knots[i] - knots[i - 1], knots[i + 1] - knots[i]);
         diag[i] = (h0 + h1) / 3.0;
@@ -305,7 +433,7 @@ fn natural_spline_second_derivatives(knots: &[f64], points: &[Vector3<f64>]) -> 
         };
         m[i] = (rhs[i] - next) / diag[i];
     }
-    m
+    Ok(m)
 }
 
 impl Path for WaypointPath {

@@ -2,9 +2,10 @@
 
 use crate::errors::{from_core, guard};
 use crate::path::{CorePath, PyPath};
+use crate::run::Run;
 use crate::scene::PyScene;
 use crate::settings::{settings_dict, settings_from};
-use crate::sim::{options, PyTrajectory, Run};
+use crate::sim::{options, PyTrajectory};
 use aloa_core::{Robot, Scenario, SCENARIOS};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -60,7 +61,7 @@ impl PyScenario {
     #[getter]
     fn reference_path(&self) -> PyPath {
         PyPath {
-            inner: CorePath::Curve(self.inner.path.curve()),
+            inner: CorePath::curve(self.inner.path.curve()),
         }
     }
     /// The controller settings of the scenario, as keyword names.
@@ -90,7 +91,7 @@ impl PyScenario {
         Run {
             robot,
             scene,
-            path: CorePath::Curve(self.inner.path.curve()),
+            path: CorePath::curve(self.inner.path.curve()),
             settings,
             options,
         }

@@ -17,8 +17,10 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::shape::{ConvexPolyhedron, Cuboid, SupportMap};
 
-use super::capsule_convex::SatAxes;
-use super::convert::{point_to_glam, pose_to_glam, vector_from_glam, vector_to_glam};
+use super::capsule_convex::{box_features, box_triangles, EdgeAxis, Plane, SatAxes};
+use super::convert::{
+    point_from_glam, point_to_glam, pose_to_glam, vector_from_glam, vector_to_glam,
+};
 use super::error::SceneError;
 
 /// The support map of a set of points (a flat hull, which has no polyhedron).
@@ -52,6 +54,10 @@ pub struct ConvexModel {
     /// Candidate separating axes: face normals and edge directions.
     pub(crate) faces: Vec<Vector3<f64>>,
     pub(crate) edges: Vec<Vector3<f64>>,
+    /// The same as supporting planes and edges with their faces, and the boundary
+    /// triangles: what the capsule queries need (they run with the roles swapped against
+    /// point, segment, window, sphere and capsule obstacles).
+    features: Features,
     /// The vertices (a box's 8 corners).
     points: Vec<Point3<f64>>,
     /// A bounding sphere; its centre (the centroid) is inside the polytope.
@@ -68,12 +74,36 @@ impl PartialEq for ConvexModel {
     }
 }
 
+/// A polytope's supporting planes, edges and boundary triangles (see [`SatAxes`]).
+#[derive(Debug, Clone, Default)]
+struct Features {
+    planes: Vec<Plane>,
+    edges: Vec<EdgeAxis>,
+    triangles: Vec<[Point3<f64>; 3]>,
+}
+
+impl Features {
+    /// Rewrites `self` (of the same sizes) as `model` moved by `pose`.
+    fn place(&mut self, model: &Features, pose: &Isometry3<f64>) {
+        for (w, l) in self.planes.iter_mut().zip(&model.planes) {
+            *w = l.transformed(pose);
+        }
+        for (w, l) in self.edges.iter_mut().zip(&model.edges) {
+            *w = l.transformed(pose);
+        }
+        for (w, l) in self.triangles.iter_mut().zip(&model.triangles) {
+            *w = l.map(|p| pose * p);
+        }
+    }
+}
+
 impl ConvexModel {
     fn with_points(
         kind: PolytopeKind,
         faces: Vec<Vector3<f64>>,
         edges: Vec<Vector3<f64>>,
         points: Vec<Point3<f64>>,
+        features: Features,
     ) -> Self {
         let sum = points.iter().fold(Vector3::zeros(), |s, p| s + p.coords);
         let center = Point3::from(sum / points.len().max(1) as f64);
@@ -85,6 +115,7 @@ impl ConvexModel {
             kind,
             faces,
             edges,
+            features,
             points,
             center,
             radius,
@@ -119,12 +150,31 @@ fn polyhedron_model(poly: ConvexPolyhedron) -> ConvexModel {
         .iter()
         .map(|e| vector_from_glam(e.dir))
         .collect();
-    let verts = poly
+    let verts: Vec<Point3<f64>> = poly
         .points()
         .iter()
         .map(|p| Point3::new(p.x, p.y, p.z))
         .collect();
-    ConvexModel::with_points(PolytopeKind::Polyhedron(poly), faces, edges, verts)
+    let (mesh_points, triangles) = poly.to_trimesh();
+    let mesh_points: Vec<Point3<f64>> = mesh_points.iter().map(|p| point_from_glam(*p)).collect();
+    let inside = super::obstacle::centroid(&mesh_points);
+    let (planes, edge_axes) =
+        super::obstacle::polyhedron_features(&mesh_points, &triangles, &inside);
+    let features = Features {
+        planes,
+        edges: edge_axes,
+        triangles: triangles
+            .iter()
+            .map(|t| t.map(|i| mesh_points[i as usize]))
+            .collect(),
+    };
+    ConvexModel::with_points(
+        PolytopeKind::Polyhedron(poly),
+        faces,
+        edges,
+        verts,
+        features,
+    )
 }
 
 /// A convex polytope link: a shared [`ConvexModel`] and its pose in the frame of this
@@ -136,9 +186,9 @@ pub struct LinkPolytope {
     /// All points within `radius` of the polytope belong to the link (0: the polytope).
     radius: f64,
     parry_pose: Pose,
-    /// The model's axes rotated by `pose`.
-    faces: Vec<Vector3<f64>>,
+    /// The model's edge directions rotated by `pose`, and its features moved by it.
     edges: Vec<Vector3<f64>>,
+    features: Features,
 }
 
 impl PartialEq for LinkPolytope {
@@ -157,8 +207,8 @@ impl LinkPolytope {
     fn new(model: ConvexModel, pose: Isometry3<f64>) -> Self {
         let model = Arc::new(model);
         let mut out = Self {
-            faces: model.faces.clone(),
             edges: model.edges.clone(),
+            features: model.features.clone(),
             parry_pose: pose_to_glam(&pose),
             pose,
             radius: 0.0,
@@ -170,9 +220,7 @@ impl LinkPolytope {
 
     fn rotate_axes(&mut self) {
         let r = self.pose.rotation;
-        for (w, l) in self.faces.iter_mut().zip(&self.model.faces) {
-            *w = r * l;
-        }
+        self.features.place(&self.model.features, &self.pose);
         for (w, l) in self.edges.iter_mut().zip(&self.model.edges) {
             *w = r * l;
         }
@@ -199,11 +247,18 @@ impl LinkPolytope {
             .flat_map(|&x| [-1.0, 1.0].map(move |y| (x, y)))
             .flat_map(|(x, y)| [-1.0, 1.0].map(move |z| Point3::new(x * h.x, y * h.y, z * h.z)))
             .collect();
+        let (planes, edge_axes) = box_features(&half_extents);
+        let features = Features {
+            planes: planes.to_vec(),
+            edges: edge_axes.to_vec(),
+            triangles: box_triangles(&half_extents).to_vec(),
+        };
         let model = ConvexModel::with_points(
             PolytopeKind::Cuboid(Cuboid::new(vector_to_glam(&half_extents))),
             axes.clone(),
             axes,
             points,
+            features,
         );
         Ok(Self::new(model, pose))
     }
@@ -280,11 +335,44 @@ impl LinkPolytope {
                 }
             }
         }
+        // Every candidate as a supporting plane (its offset the points' support) and as an
+        // edge whose support is searched; a flat hull has no boundary triangles listed.
+        let support = |n: &Vector3<f64>| {
+            points
+                .iter()
+                .map(|p| n.dot(&p.coords))
+                .fold(f64::NEG_INFINITY, f64::max)
+        };
+        let planes = faces
+            .iter()
+            .chain(&[-m])
+            .filter_map(|f| f.try_normalize(1e-300))
+            .map(|normal| Plane {
+                normal,
+                offset: support(&normal),
+            })
+            .collect();
+        let edge_axes = edges
+            .iter()
+            .map(|e| EdgeAxis {
+                dir: *e,
+                point: p0,
+                faces: [m, -m],
+                outward: Vector3::zeros(),
+                exact: false,
+            })
+            .collect();
+        let features = Features {
+            planes,
+            edges: edge_axes,
+            triangles: Vec::new(),
+        };
         let model = ConvexModel::with_points(
             PolytopeKind::Flat(PointCloud(glam)),
             faces,
             edges,
             points.to_vec(),
+            features,
         );
         Ok(Self::new(model, Isometry3::identity()))
     }
@@ -328,7 +416,7 @@ impl LinkPolytope {
                         _ => unreachable!("built as a polyhedron"),
                     },
                     &shape.parry_pose,
-                    &shape.model.center,
+                    (&shape.model.center, shape.model.radius),
                     shape.axes(),
                 );
                 p.distance.max(0.0)
@@ -399,9 +487,13 @@ impl LinkPolytope {
         }
     }
 
-    /// `true` if every number is finite and the radius is `>= 0`.
+    /// `true` if the link lies within the working range
+    /// ([`MAX_COORDINATE`](super::MAX_COORDINATE)): its pose's translation and its bounding
+    /// radius, as for capsule links and obstacles.
     pub fn is_valid(&self) -> bool {
-        super::obstacle::pose_is_finite(&self.pose) && self.radius.is_finite() && self.radius >= 0.0
+        super::obstacle::check_pose(&self.pose).is_ok()
+            && self.radius >= 0.0
+            && self.model.radius + self.radius <= super::MAX_COORDINATE
     }
 
     /// The bounding sphere in this description's frame: centre (inside the polytope) and
@@ -424,8 +516,10 @@ impl LinkPolytope {
 
     pub(crate) fn axes(&self) -> SatAxes<'_> {
         SatAxes {
-            faces: &self.faces,
-            edges: &self.edges,
+            planes: &self.features.planes,
+            edges: &self.features.edges,
+            triangles: &self.features.triangles,
+            edge_dirs: &self.edges,
         }
     }
 

@@ -160,15 +160,13 @@ where
             }
         }
     };
-    for f in link.axes.faces.iter().chain(obstacle.axes.faces) {
-        let ff = f.norm_squared();
-        if ff > 0.0 {
-            consider(f / ff.sqrt());
-        }
+    // Face normals: the supporting planes' (unit) normals.
+    for plane in link.axes.planes.iter().chain(obstacle.axes.planes) {
+        consider(plane.normal);
     }
-    if link.axes.edges.len() * obstacle.axes.edges.len() <= MAX_EDGE_PAIRS {
-        for e1 in link.axes.edges {
-            for e2 in obstacle.axes.edges {
+    if link.axes.edge_dirs.len() * obstacle.axes.edge_dirs.len() <= MAX_EDGE_PAIRS {
+        for e1 in link.axes.edge_dirs {
+            for e2 in obstacle.axes.edge_dirs {
                 let c = e1.cross(e2);
                 let cc = c.norm_squared();
                 if cc > 1e-12 * e1.norm_squared() * e2.norm_squared() && cc > 0.0 {

@@ -53,7 +53,7 @@ pub use obstacle::{
     obstacle_row, pair_cutoff, pair_key, point_motion, push_obstacle_rows, relative_point_motion,
     PairPoint,
 };
-pub use settings::{CbfSettings, SchemeSettings};
+pub use settings::{CbfSettings, SchemeSettings, MAX_POSITION_GAIN, MAX_RATE_GAIN};
 pub use tracking::{tracking_equality, tracking_rhs};
 
 use crate::error::{parse_name, AloaError};

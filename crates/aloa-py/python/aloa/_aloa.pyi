@@ -34,6 +34,14 @@ class AloaError(Exception):
 class UrdfError(AloaError):
     """A robot model could not be loaded: missing file, malformed URDF, bad chain."""
 
+class PerformanceWarning(UserWarning):
+    """A robot or scene so large that one control tick may take far longer than a period."""
+
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C stopped a simulation; ``trajectory`` holds the steps recorded so far."""
+
+    trajectory: Trajectory
+
 class UrdfWarning(UserWarning):
     """A URDF loaded, but something in it deserves a word (an ignored attribute, missing
     acceleration limits)."""
@@ -473,9 +481,15 @@ class Path:
 
     @staticmethod
     def circle(
-        radius: float | None = None, tilt: float | None = None, duration: float | None = None
+        radius: float | None = None,
+        tilt: float | None = None,
+        duration: float | None = None,
+        *,
+        center: npt.ArrayLike | None = None,
+        normal: npt.ArrayLike | None = None,
     ) -> Path:
-        """Radius 0.2 m, tilt pi/6, duration 10 s unless given (SPEC §5)."""
+        """Radius 0.2 m, tilt pi/6, duration 10 s unless given (SPEC §5); with ``center``
+        (offset from the start) and/or ``normal``, the circle about that centre in that plane."""
     @staticmethod
     def tricuspid(
         a: float | None = None, tilt: float | None = None, duration: float | None = None
@@ -490,11 +504,33 @@ class Path:
     ) -> Path:
         """Size a = 0.06 m, k = 2, tilt pi/6, duration 10 s unless given (SPEC §5)."""
     @staticmethod
-    def waypoints(points: npt.ArrayLike, duration: float) -> Path: ...
+    def waypoints(
+        points: npt.ArrayLike, duration: float, orientations: npt.ArrayLike | None = None
+    ) -> Path:
+        """C2 spline through (k, 3) offsets; (k, 3, 3) orientations reached at each point."""
+    @staticmethod
+    def moves(
+        points: npt.ArrayLike, durations: npt.ArrayLike, orientations: npt.ArrayLike | None = None
+    ) -> Path:
+        """Straight moves through (k, 3) offsets, one duration each, at rest at every point."""
+    @staticmethod
+    def line(to: npt.ArrayLike, duration: float, orientation: npt.ArrayLike | None = None) -> Path:
+        """One straight move to the offset ``to``, at rest at both ends."""
+    @staticmethod
+    def hold(duration: float, orientation: npt.ArrayLike | None = None) -> Path:
+        """Hold the start point (turning to ``orientation`` if given)."""
     @staticmethod
     def named(name: Literal["circle", "tricuspid", "rhodonea"]) -> Path: ...
+    def with_orientation(self, rotation: npt.ArrayLike) -> Path:
+        """The same positions with one constant (3, 3) orientation, world frame."""
+    def with_orientations(self, times: npt.ArrayLike, rotations: npt.ArrayLike) -> Path:
+        """The same positions, slerped from the start orientation through (k, 3, 3) keys."""
     @property
-    def kind(self) -> Literal["circle", "tricuspid", "rhodonea", "waypoints"]: ...
+    def orientation_kind(self) -> Literal["hold", "constant", "keys"]: ...
+    def orientation(self, t: float, start: npt.ArrayLike | None = None) -> tuple[_F, _F, _F]:
+        """(R (3, 3), omega (3,), domega (3,)) at time t for a tip starting at ``start``."""
+    @property
+    def kind(self) -> Literal["circle", "tricuspid", "rhodonea", "waypoints", "moves"]: ...
     @property
     def duration(self) -> float: ...
     def evaluate(self, t: float, start: npt.ArrayLike) -> tuple[_F, _F, _F]:
@@ -506,8 +542,8 @@ class Path:
 class Trajectory:
     """A recorded run: one row per control step.
 
-    The record arrays are made on first access and then shared, read-only; ``.copy()`` one
-    to change it.
+    The record arrays are views of the record (no copy), shared and read-only, and cannot
+    be made writable again; ``.copy()`` one to change it.
     """
 
     @staticmethod
@@ -579,7 +615,10 @@ class Trajectory:
     def summary(self, d_inner: float | None = None) -> dict[str, Any]:
         """max_error, min_distance(_time), final_distance, collision_intervals,
         limits_respected, q/dq/ddq_violations, max_dq_jump, iterations_median/p99/max,
-        max_iterations, status_counts, failed_steps, wall_time_s, steps."""
+        max_iterations, status_counts, failed_steps, non_finite_steps, wall_time_s, steps.
+
+        A NaN anywhere in the record makes the maxima it enters NaN and limits_respected
+        False; non_finite_steps counts the steps that recorded one."""
 
 def simulate(
     robot: Robot,
@@ -592,9 +631,15 @@ def simulate(
     dq0: npt.ArrayLike | None = None,
     solver: SolverName | None = None,
     progress: Callable[[int, int], object] | None = None,
+    max_record_bytes: int | None = None,
     obstacle_trajectories: dict[int, ObstacleTrajectory] | None = None,
     **settings: Unpack[RunSettings],
-) -> Trajectory: ...
+) -> Trajectory:
+    """Runs the controller along the path and records every step (on a worker thread; the
+    GIL is released). ``dt`` is at most 1 s. A record larger than ``max_record_bytes``
+    (default 4 GiB) raises MemoryError before the first step. Ctrl-C raises
+    :class:`Interrupted` within 20 ms with the steps recorded so far; an exception from
+    ``progress`` is re-raised with them as its ``trajectory`` attribute."""
 
 @final
 class ObstacleTrajectory:
