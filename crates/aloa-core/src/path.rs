@@ -7,14 +7,14 @@
 //!
 //! - [`PlanarCurve`]: the paper's circle, tricuspid (deltoid) and Rhodonea (rose), traced
 //!   once with the time law `phi(t) = 2π sin²(πt / (2T))` in a plane tilted by `tau` about x;
-//! - [`Circle`](circle::Circle): a circle about any centre, in any plane through the start
+//! - [`Circle`]: a circle about any centre, in any plane through the start
 //!   ([`circle`]);
 //! - [`WaypointPath`]: a C² cubic spline through user waypoints (chord-length parameter),
 //!   traversed with a quintic time law so velocity and acceleration start and end at zero;
-//! - [`MoveSequence`](moves::MoveSequence): straight moves through waypoints, one duration
+//! - [`MoveSequence`]: straight moves through waypoints, one duration
 //!   each, at rest at every waypoint; a line and holding still are its one-move cases
 //!   ([`moves`]);
-//! - [`Oriented`](orientation::Oriented): any of these with an orientation, constant or
+//! - [`Oriented`]: any of these with an orientation, constant or
 //!   slerped between keyed orientations ([`orientation`]); without one a path holds the
 //!   start orientation.
 //!

@@ -11,6 +11,7 @@ use crate::distance::ObstacleTrajectory;
 use crate::error::AloaError;
 use crate::path::Path;
 use crate::robot::JointLimits;
+use crate::scheme::Task;
 use nalgebra::Vector3;
 use std::ops::ControlFlow;
 use std::time::Instant;
@@ -63,6 +64,9 @@ pub struct Trajectory {
     pub tip: Vec<[f64; 3]>,
     pub reference: Vec<[f64; 3]>,
     pub error: Vec<f64>,
+    /// Pose task: the tip's orientation error per step (rad); empty under the position
+    /// task.
+    pub orientation_error: Vec<f64>,
     pub min_distance: Vec<f64>,
     pub status: Vec<StepStatus>,
     pub iterations: Vec<u32>,
@@ -194,7 +198,10 @@ pub fn simulate(
         .collect();
     let moving = !options.obstacle_trajectories.is_empty();
 
-    let start = controller.kinematics_at(&q).tip_position();
+    let start_kin = controller.kinematics_at(&q);
+    let start = start_kin.tip_position();
+    let start_rotation = start_kin.tip_pose().rotation;
+    let pose = controller.settings().task == Task::Pose;
     let rows = steps + 1;
     let mut tr = Trajectory {
         settings: controller.settings().clone(),
@@ -208,6 +215,7 @@ pub fn simulate(
         tip: Vec::with_capacity(rows),
         reference: Vec::with_capacity(rows),
         error: Vec::with_capacity(rows),
+        orientation_error: Vec::with_capacity(if pose { rows } else { 0 }),
         min_distance: Vec::with_capacity(rows),
         status: Vec::with_capacity(rows),
         iterations: Vec::with_capacity(rows),
@@ -233,7 +241,14 @@ pub fn simulate(
             }
         }
         let reference = path.evaluate(t, &start);
-        let out = controller.step(&q, &dq, &reference.r, &reference.dr, &reference.ddr)?;
+        let out = if pose {
+            let orientation = path.orientation(t, &start_rotation);
+            let out = controller.step_pose(&q, &dq, &reference, &orientation)?;
+            tr.orientation_error.push(out.orientation_error);
+            out
+        } else {
+            controller.step(&q, &dq, &reference.r, &reference.dr, &reference.ddr)?
+        };
         let ddq = controller.ddq();
         let tip = controller.kinematics().tip_position();
         tr.t.push(t);

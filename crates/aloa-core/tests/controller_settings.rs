@@ -3,15 +3,17 @@
 //! and a value of the wrong kind is refused by name.
 
 use aloa_core::qp::QpSolverKind;
+use aloa_core::scheme::Task;
 use aloa_core::{
     setting, AloaError, ControllerSettings, Fallback, Scheme, SettingKind, SettingValue, SETTINGS,
 };
 
 #[test]
 fn defaults_are_the_papers() {
-    let want: [(&str, SettingValue<'static>); 14] = [
-        ("scheme", SettingValue::Choice("aloa")),
+    let want: [(&str, SettingValue<'static>); 21] = [
+        ("scheme", SettingValue::Choice("cbf")),
         ("solver", SettingValue::Choice("pc")),
+        ("task", SettingValue::Choice("position")),
         ("alpha", SettingValue::Float(1.75)),
         ("beta", SettingValue::Float(1.75)),
         ("kp", SettingValue::Float(25.0)),
@@ -24,6 +26,12 @@ fn defaults_are_the_papers() {
         ("polish", SettingValue::Flag(true)),
         ("on_failure", SettingValue::Choice("relax")),
         ("relax_weight", SettingValue::Float(1e6)),
+        ("dt", SettingValue::Float(0.001)),
+        ("barrier_rate", SettingValue::Float(10.0)),
+        ("brake_fraction", SettingValue::Float(0.5)),
+        ("barrier_margin", SettingValue::Float(0.001)),
+        ("damping", SettingValue::Float(4.0)),
+        ("posture", SettingValue::Float(4.0)),
     ];
     let got: Vec<_> = SETTINGS
         .iter()
@@ -35,7 +43,7 @@ fn defaults_are_the_papers() {
         .filter(|s| s.keyword)
         .map(|s| s.name)
         .collect();
-    assert_eq!(keywords.len(), 12);
+    assert_eq!(keywords.len(), SETTINGS.len() - 2);
     assert!(!keywords.contains(&"scheme") && !keywords.contains(&"solver"));
 }
 
@@ -99,7 +107,13 @@ fn choices_are_exactly_the_enums_names() {
         SettingKind::Choice(names) => names.to_vec(),
         k => panic!("{name} is {k:?}"),
     };
-    assert_eq!(names("scheme"), Scheme::ALL.map(Scheme::as_str).to_vec());
+    // The table lists the default scheme first.
+    let mut schemes = names("scheme");
+    schemes.sort_unstable();
+    let mut all = Scheme::ALL.map(Scheme::as_str).to_vec();
+    all.sort_unstable();
+    assert_eq!(schemes, all);
+    assert_eq!(names("task"), Task::ALL.map(Task::as_str).to_vec());
     assert_eq!(
         names("on_failure"),
         Fallback::ALL.map(Fallback::as_str).to_vec()

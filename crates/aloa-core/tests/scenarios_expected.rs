@@ -98,6 +98,8 @@ fn a_run_records_its_settings_and_its_summary_uses_them() {
         ..SimOptions::default()
     };
     let traj = simulate(&mut ctrl, &sc.path.curve(), &options, None).unwrap();
+    // simulate plans the controller over its own dt.
+    settings.dt = options.dt;
     assert_eq!(traj.settings, settings);
     assert_eq!(&traj.limits, robot.limits());
     let own = traj.summary();

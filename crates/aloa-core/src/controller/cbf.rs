@@ -60,16 +60,17 @@ impl CbfWorkspace {
     ) -> Result<Self, AloaError> {
         robot.require_finite_acceleration_limits("cbf")?;
         let n = robot.dof();
+        let m = settings.task.rows();
         let solver = |vars: usize, m_eq: usize| {
             QpSolver::new(settings.solver, vars, m_eq, max_rows, settings.qp)
                 .map_err(AloaError::from)
         };
         Ok(Self {
             data: SchemeData::new(n),
-            tracked: QpProblem::new(n, 3, max_rows),
-            tracked_solver: solver(n, 3)?,
-            relaxed: QpProblem::new(n + 3, 3, max_rows),
-            relaxed_solver: solver(n + 3, 3)?,
+            tracked: QpProblem::new(n, m, max_rows),
+            tracked_solver: solver(n, m)?,
+            relaxed: QpProblem::new(n + m, m, max_rows),
+            relaxed_solver: solver(n + m, m)?,
             violation: QpProblem::new(n + 1, 0, max_rows),
             violation_solver: solver(n + 1, 0)?,
             direction: DVector::zeros(n),

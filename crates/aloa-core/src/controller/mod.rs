@@ -34,13 +34,13 @@ pub use status::{StepOutput, StepStatus};
 use crate::distance::{DistanceData, LinkShape, Scene};
 use crate::error::AloaError;
 use crate::kinematics::{forward_kinematics, KinematicsData};
-use crate::path::PathPoint;
+use crate::path::{OrientationPoint, PathPoint};
 use crate::placement::update_placements;
 use crate::qp::{QpProblem, QpSolver};
 use crate::robot::{LinkGeometry, Robot};
 use crate::scheme::{
-    assemble_aloa, assemble_man, assemble_relaxed, minimum_norm_solution, pair_cutoff, Scheme,
-    SchemeData, StepInput,
+    assemble_aloa, assemble_man, assemble_relaxed, minimum_norm_pose_solution,
+    minimum_norm_solution, pair_cutoff, Scheme, SchemeData, StepInput, Task,
 };
 use cbf::CbfWorkspace;
 use nalgebra::{DVector, DVectorView, Vector3};
@@ -92,8 +92,10 @@ impl Controller {
         let n = robot.dof();
         links.check(robot.n_bodies())?;
         let max_rows = links.len() * scene.len();
-        let solver = QpSolver::new(settings.solver, n, 3, max_rows, settings.qp)?;
-        let relaxed_solver = QpSolver::new(settings.solver, n + 3, 3, max_rows, settings.qp)?;
+        // Eq. 6's three tracking rows, six under the pose task.
+        let m = settings.task.rows();
+        let solver = QpSolver::new(settings.solver, n, m, max_rows, settings.qp)?;
+        let relaxed_solver = QpSolver::new(settings.solver, n + m, m, max_rows, settings.qp)?;
         let cbf = match settings.scheme {
             Scheme::Cbf => Some(Box::new(CbfWorkspace::new(robot, max_rows, &settings)?)),
             _ => None,
@@ -107,9 +109,9 @@ impl Controller {
             links,
             settings,
             scheme: SchemeData::new(n),
-            qp: QpProblem::new(n, 3, max_rows),
+            qp: QpProblem::new(n, m, max_rows),
             solver,
-            relaxed: QpProblem::new(n + 3, 3, max_rows),
+            relaxed: QpProblem::new(n + m, m, max_rows),
             relaxed_solver,
             ddq: DVector::zeros(n),
             cbf,
@@ -212,6 +214,8 @@ impl Controller {
     ///
     /// # Performance
     /// No allocation with the eq.-19 solver.
+    /// Under the pose task ([`Task::Pose`]) use [`step_pose`](Self::step_pose): this holds
+    /// the tip's current orientation, which drifts; prefer an orientation reference.
     pub fn step(
         &mut self,
         q: &[f64],
@@ -219,6 +223,45 @@ impl Controller {
         r: &Vector3<f64>,
         dr: &Vector3<f64>,
         ddr: &Vector3<f64>,
+    ) -> Result<StepOutput, AloaError> {
+        self.step_with(q, dq, r, dr, ddr, None)
+    }
+
+    /// One control tick of the pose task: as [`step`](Self::step), with the desired tip
+    /// orientation, angular velocity and acceleration (world frame; from
+    /// [`Path::orientation`](crate::Path::orientation)). Under the position task the
+    /// orientation is not used.
+    ///
+    /// # Errors
+    /// As [`step`](Self::step).
+    ///
+    /// # Performance
+    /// As [`step`](Self::step).
+    pub fn step_pose(
+        &mut self,
+        q: &[f64],
+        dq: &[f64],
+        reference: &PathPoint,
+        orientation: &OrientationPoint,
+    ) -> Result<StepOutput, AloaError> {
+        self.step_with(
+            q,
+            dq,
+            &reference.r,
+            &reference.dr,
+            &reference.ddr,
+            Some(orientation),
+        )
+    }
+
+    fn step_with(
+        &mut self,
+        q: &[f64],
+        dq: &[f64],
+        r: &Vector3<f64>,
+        dr: &Vector3<f64>,
+        ddr: &Vector3<f64>,
+        orientation: Option<&OrientationPoint>,
     ) -> Result<StepOutput, AloaError> {
         let n = self.robot.dof();
         for (what, v) in [("q", q), ("dq", dq)] {
@@ -237,6 +280,7 @@ impl Controller {
             active_pairs: 0,
             min_distance: f64::NAN,
             tracking_error: f64::NAN,
+            orientation_error: 0.0,
             recovering_joints: 0,
             barrier_margin: f64::INFINITY,
             barrier_violation: 0.0,
@@ -246,7 +290,12 @@ impl Controller {
             && finite(dq)
             && finite(r.as_slice())
             && finite(dr.as_slice())
-            && finite(ddr.as_slice()))
+            && finite(ddr.as_slice())
+            && orientation.is_none_or(|o| {
+                finite(o.rotation.coords.as_slice())
+                    && finite(o.omega.as_slice())
+                    && finite(o.domega.as_slice())
+            }))
         {
             out.status = StepStatus::InvalidInput;
             self.brake(dq);
@@ -256,6 +305,20 @@ impl Controller {
         let dqv = DVectorView::from_slice(dq, n);
         forward_kinematics(&self.robot, &mut self.kin, qv, dqv);
         out.tracking_error = (self.kin.tip_position().coords - r).norm();
+        // The pose task always has an orientation reference: the tip's own when none is
+        // given (step), so that rows and QP sizes agree.
+        let held;
+        let orientation = match (self.settings.task, orientation) {
+            (Task::Position, _) => None,
+            (Task::Pose, Some(o)) => Some(o),
+            (Task::Pose, None) => {
+                held = OrientationPoint::at_rest(self.kin.tip_pose().rotation);
+                Some(&held)
+            }
+        };
+        if let Some(o) = orientation {
+            out.orientation_error = self.kin.tip_pose().rotation.angle_to(&o.rotation);
+        }
 
         // Distances are computed under both schemes: MAN reports them too.
         let cutoff = pair_cutoff(self.settings.scheme, &self.settings.coefficients);
@@ -290,16 +353,27 @@ impl Controller {
             q: qv,
             dq: dqv,
             reference: &reference,
+            orientation,
         };
         let c = &self.settings.coefficients;
         match self.settings.scheme {
             Scheme::Man => {
-                assemble_man(c, &input, &mut self.scheme, &mut self.qp);
-                if !minimum_norm_solution(
-                    self.scheme.tip_jacobian(),
-                    self.scheme.tracking_rhs(),
-                    &mut self.ddq,
-                ) {
+                let solved = assemble_man(c, &input, &mut self.scheme, &mut self.qp).is_ok()
+                    && match input.orientation {
+                        None => minimum_norm_solution(
+                            self.scheme.tip_jacobian(),
+                            self.scheme.tracking_rhs(),
+                            &mut self.ddq,
+                        ),
+                        Some(_) => minimum_norm_pose_solution(
+                            self.scheme.tip_jacobian(),
+                            self.scheme.angular_jacobian(),
+                            self.scheme.tracking_rhs(),
+                            self.scheme.orientation_rhs(),
+                            &mut self.ddq,
+                        ),
+                    };
+                if !solved {
                     out.status = StepStatus::NumericalError;
                     self.brake(dq);
                 }

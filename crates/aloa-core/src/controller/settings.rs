@@ -3,7 +3,7 @@
 
 use crate::error::{parse_name, AloaError};
 use crate::qp::{PcSettings, QpSettings, QpSolverKind};
-use crate::scheme::{CbfSettings, Scheme, SchemeSettings};
+use crate::scheme::{CbfSettings, Scheme, SchemeSettings, Task};
 
 /// Everything a controller can be told, with defaults: the `cbf` scheme, and the paper's
 /// coefficients (SPEC §1).
@@ -11,6 +11,9 @@ use crate::scheme::{CbfSettings, Scheme, SchemeSettings};
 pub struct ControllerSettings {
     /// `cbf` (the default), the paper's ALOA, or its MAN baseline.
     pub scheme: Scheme,
+    /// What the tip tracks: its position (the paper, the default) or its pose
+    /// ([`pose`](crate::scheme::pose): eq. 6 extended with three orientation rows).
+    pub task: Task,
     /// The eq.-19 solver (default) or the Clarabel cross-check.
     pub solver: QpSolverKind,
     /// Eq. 6 / eq. 13 coefficients and the distance thresholds.
@@ -72,6 +75,7 @@ impl Default for ControllerSettings {
     fn default() -> Self {
         Self {
             scheme: Scheme::Cbf,
+            task: Task::Position,
             solver: QpSolverKind::Pc,
             coefficients: SchemeSettings::default(),
             qp: QpSettings {
@@ -226,13 +230,13 @@ macro_rules! float_setting {
 }
 
 /// Every setting of a [`ControllerSettings`] that a front end can read or write by name,
-/// in a fixed order: the scheme and the solver, then eq. 6's and eq. 13's coefficients, the
+/// in a fixed order: the scheme and the solver, the task, then eq. 6's and eq. 13's coefficients, the
 /// distance thresholds, the solver's tolerance and cap, the fallback, and the `cbf`
 /// scheme's control period and coefficients.
 ///
 /// `tol` and `max_iter` write both solvers' values and read the one of the solver in use;
 /// `polish` is the eq.-19 solver's.
-pub const SETTINGS: [Setting; 20] = [
+pub const SETTINGS: [Setting; 21] = [
     Setting {
         name: "scheme",
         kind: SettingKind::Choice(&["cbf", "aloa", "man"]),
@@ -255,6 +259,19 @@ pub const SETTINGS: [Setting; 20] = [
         set: |s, v| {
             if let SettingValue::Choice(name) = v {
                 s.solver = name.parse()?;
+            }
+            Ok(())
+        },
+    },
+    Setting {
+        name: "task",
+        kind: SettingKind::Choice(&["position", "pose"]),
+        doc: "what the tip tracks: its position (the paper) or its pose (position and orientation)",
+        keyword: true,
+        get: |s| SettingValue::Choice(s.task.as_str()),
+        set: |s, v| {
+            if let SettingValue::Choice(name) = v {
+                s.task = name.parse()?;
             }
             Ok(())
         },

@@ -100,6 +100,9 @@ pub struct StepOutput {
     pub min_distance: f64,
     /// Tip position error `|fk(q) − r_d|`.
     pub tracking_error: f64,
+    /// Pose task: the angle between the tip's orientation and the reference (rad; 0 under
+    /// the position task).
+    pub orientation_error: f64,
     /// `cbf`: joints outside their viable set, being brought back (0 otherwise).
     pub recovering_joints: u32,
     /// `cbf`: the smallest braking-aware margin `h` over all pairs (m; ∞ otherwise).

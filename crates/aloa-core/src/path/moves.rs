@@ -2,7 +2,7 @@
 //! a robot program's sequence of linear moves.
 //!
 //! Move `i` goes from waypoint `i − 1` (the start point for the first) to waypoint `i` in
-//! `durations[i]` seconds on the quintic time law ([`quintic`](super::quintic::quintic)),
+//! `durations[i]` seconds on the quintic time law ([`quintic`]),
 //! so the tip arrives at each waypoint at its time, at rest, with zero acceleration: the
 //! moves join C² in time. A waypoint equal to the previous one holds still for its move's
 //! duration; [`MoveSequence::line`] and [`MoveSequence::hold`] are the one-move cases.

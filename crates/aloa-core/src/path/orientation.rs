@@ -8,7 +8,7 @@
 //!
 //! Between two keys `R₀` (at `t₀`) and `R₁` (at `t₁`) the orientation turns about one fixed
 //! world axis by the shortest angle, on the quintic time law
-//! ([`quintic`](super::quintic::quintic)):
+//! ([`quintic`]):
 //!
 //! ```text
 //! R(t) = Exp(σ(t) w) R₀,   w = log(R₁ R₀ᵀ),   ω(t) = σ̇(t) w,   ω̇(t) = σ̈(t) w

@@ -31,13 +31,14 @@ use super::barrier_rows::push_barrier_rows;
 use super::bounds::joint_bounds;
 use super::null_space::null_space_reference;
 use super::obstacle::push_obstacle_rows;
+use super::pose::orientation_equality;
 use super::tracking::{tracking_equality, tracking_equality_midpoint};
 use super::viable_bounds::viable_bounds;
 use super::{CbfSettings, SchemeSettings};
 use crate::distance::{LinkShape, Pair, Scene};
 use crate::error::AloaError;
 use crate::kinematics::KinematicsData;
-use crate::path::PathPoint;
+use crate::path::{OrientationPoint, PathPoint};
 use crate::qp::{QpError, QpProblem};
 use crate::robot::{LinkGeometry, Robot};
 use nalgebra::{DVector, DVectorView, Matrix3xX, Vector3};
@@ -61,6 +62,10 @@ pub struct StepInput<'a> {
     pub dq: DVectorView<'a, f64>,
     /// The desired tip position, velocity and acceleration.
     pub reference: &'a PathPoint,
+    /// The desired tip orientation under the pose task ([`Task::Pose`](super::Task::Pose):
+    /// six tracking rows, the QPs sized with 6 equalities); `None` for the paper's
+    /// position task.
+    pub orientation: Option<&'a OrientationPoint>,
 }
 
 /// The scheme's buffers, sized once for a robot (Pinocchio's `Data` for the scheme).
@@ -70,11 +75,14 @@ pub struct SchemeData {
     tip_jacobian: Matrix3xX<f64>,
     /// Eq. 6's `d` of the last assembly.
     tracking_rhs: Vector3<f64>,
+    /// The pose task's `J_ω` and `d_ω` of the last assembly ([`pose`](super::pose)).
+    angular_jacobian: Matrix3xX<f64>,
+    orientation_rhs: Vector3<f64>,
     /// `J_C` of the pair being built.
     point_jacobian: Matrix3xX<f64>,
     /// One QP row (n).
     row: Vec<f64>,
-    /// One row of the relaxed QP (n + 3).
+    /// One row of the relaxed QP (n + 6: room for the pose task's slacks).
     relaxed_row: Vec<f64>,
     /// `cbf`: the null-space reference `x_ref`, and the step's bounds.
     reference: DVector<f64>,
@@ -93,9 +101,11 @@ impl SchemeData {
         Self {
             tip_jacobian: Matrix3xX::zeros(dof),
             tracking_rhs: Vector3::zeros(),
+            angular_jacobian: Matrix3xX::zeros(dof),
+            orientation_rhs: Vector3::zeros(),
             point_jacobian: Matrix3xX::zeros(dof),
             row: vec![0.0; dof],
-            relaxed_row: vec![0.0; dof + 3],
+            relaxed_row: vec![0.0; dof + 6],
             reference: DVector::zeros(dof),
             lower: DVector::zeros(dof),
             upper: DVector::zeros(dof),
@@ -119,15 +129,56 @@ impl SchemeData {
     pub fn tracking_rhs(&self) -> &Vector3<f64> {
         &self.tracking_rhs
     }
+
+    /// The pose task's angular Jacobian `J_ω` of the last assembly (stale under the
+    /// position task).
+    pub fn angular_jacobian(&self) -> &Matrix3xX<f64> {
+        &self.angular_jacobian
+    }
+
+    /// The pose task's orientation right-hand side `d_ω` of the last assembly.
+    pub fn orientation_rhs(&self) -> &Vector3<f64> {
+        &self.orientation_rhs
+    }
+
+    /// Copies the tracking rows of the last assembly into `qp`'s `J x = d`: eq. 6's three,
+    /// then the orientation's when `qp` has six equalities.
+    fn write_tracking(&self, qp: &mut QpProblem) {
+        qp.J.view_mut((0, 0), (3, self.tip_jacobian.ncols()))
+            .copy_from(&self.tip_jacobian);
+        qp.d.rows_mut(0, 3).copy_from(&self.tracking_rhs);
+        if qp.m_eq() == 6 {
+            qp.J.view_mut((3, 0), (3, self.angular_jacobian.ncols()))
+                .copy_from(&self.angular_jacobian);
+            qp.d.rows_mut(3, 3).copy_from(&self.orientation_rhs);
+        }
+    }
 }
 
-/// Eq. 14–15, shared by ALOA and MAN: `Q = I`, `p = 0`, and eq. 6's `J x = d`.
+/// The tracking equalities a QP of `m_eq` equalities has room for must be those `input`
+/// asks: 3 for the position task, 6 for the pose task.
+fn check_task(input: &StepInput<'_>, qp: &QpProblem) -> Result<(), AloaError> {
+    let expected = if input.orientation.is_some() { 6 } else { 3 };
+    if qp.m_eq() == expected {
+        Ok(())
+    } else {
+        Err(AloaError::SizeMismatch {
+            what: "tracking equalities of the QP",
+            expected,
+            got: qp.m_eq(),
+        })
+    }
+}
+
+/// Eq. 14–15, shared by ALOA and MAN: `Q = I`, `p = 0`, and eq. 6's `J x = d` (with the
+/// orientation rows under the pose task).
 fn tracking_qp(
     settings: &SchemeSettings,
     input: &StepInput<'_>,
     data: &mut SchemeData,
     qp: &mut QpProblem,
-) {
+) -> Result<(), AloaError> {
+    check_task(input, qp)?;
     qp.Q.fill_with_identity();
     qp.p.fill(0.0);
     data.tracking_rhs = tracking_equality(
@@ -138,16 +189,27 @@ fn tracking_qp(
         input.reference,
         &mut data.tip_jacobian,
     );
-    qp.J.copy_from(&data.tip_jacobian);
-    qp.d.copy_from(&data.tracking_rhs);
+    if let Some(orientation) = input.orientation {
+        data.orientation_rhs = orientation_equality(
+            settings,
+            input.robot,
+            input.kin,
+            input.dq,
+            orientation,
+            &mut data.angular_jacobian,
+        );
+    }
+    data.write_tracking(qp);
+    Ok(())
 }
 
-/// The ALOA QP (eq. 14–17) into `qp`, sized `n` unknowns, 3 equalities and room for every
-/// pair's row.
+/// The ALOA QP (eq. 14–17) into `qp`, sized `n` unknowns, 3 equalities (6 under the pose
+/// task) and room for every pair's row.
 ///
 /// # Errors
 /// As [`push_obstacle_rows`]: pairs that do not fit the QP or the link shapes. `qp` then
-/// holds the rows that fit.
+/// holds the rows that fit. [`AloaError::SizeMismatch`] when `qp`'s equalities are not
+/// the task's.
 ///
 /// # Performance
 /// O(n) per pair plus O(n²) for `Q`; no allocation.
@@ -157,7 +219,7 @@ pub fn assemble_aloa(
     data: &mut SchemeData,
     qp: &mut QpProblem,
 ) -> Result<(), AloaError> {
-    tracking_qp(settings, input, data, qp);
+    tracking_qp(settings, input, data, qp)?;
     qp.clear_inequalities();
     push_obstacle_rows(
         input.robot,
@@ -182,18 +244,22 @@ pub fn assemble_aloa(
 
 /// The MAN QP into `qp`: eq. 14–15 only (no rows, infinite bounds). Its solution is the
 /// closed form [`minimum_norm_solution`](super::minimum_norm_solution) of
-/// [`SchemeData::tip_jacobian`] and [`SchemeData::tracking_rhs`]; the QP is kept so a caller
-/// sees what was solved.
+/// `qp`'s `J` and `d` (eq. 6, and the orientation rows under the pose task); the QP is kept
+/// so a caller sees what was solved.
+///
+/// # Errors
+/// [`AloaError::SizeMismatch`] when `qp`'s equalities are not the task's.
 pub fn assemble_man(
     settings: &SchemeSettings,
     input: &StepInput<'_>,
     data: &mut SchemeData,
     qp: &mut QpProblem,
-) {
-    tracking_qp(settings, input, data, qp);
+) -> Result<(), AloaError> {
+    tracking_qp(settings, input, data, qp)?;
     qp.clear_inequalities();
     qp.lower.fill(f64::NEG_INFINITY);
     qp.upper.fill(f64::INFINITY);
+    Ok(())
 }
 
 /// The relaxed QP of `qp` into `relaxed`: `min ½|x|² + pᵀx + ½ρ|J x − d|²` under the same
@@ -203,9 +269,10 @@ pub fn assemble_man(
 /// step's own QP.
 ///
 /// # Arguments
-/// * `qp` — an assembled QP with `n` unknowns and 3 equalities.
+/// * `qp` — an assembled QP with `n` unknowns and `m` tracking equalities (3, or 6 under
+///   the pose task).
 /// * `relax_weight` — `ρ > 0`.
-/// * `relaxed` — sized `n + 3` unknowns, 3 equalities, at least `qp`'s row capacity.
+/// * `relaxed` — sized `n + m` unknowns, `m` equalities, at least `qp`'s row capacity.
 ///
 /// # Errors
 /// [`QpError::SizeMismatch`] / [`QpError::CapacityExceeded`] when `relaxed` is not sized as
@@ -217,38 +284,37 @@ pub fn assemble_relaxed(
     relaxed: &mut QpProblem,
 ) -> Result<(), QpError> {
     let n = qp.n();
-    if relaxed.n() != n + 3 {
+    let m = qp.m_eq();
+    if !(m == 3 || m == 6) || relaxed.m_eq() != m {
         return Err(QpError::SizeMismatch {
-            what: "relaxed QP unknowns",
-            expected: n + 3,
-            got: relaxed.n(),
+            what: "tracking equalities",
+            expected: 3,
+            got: if m == 3 || m == 6 { relaxed.m_eq() } else { m },
         });
     }
-    for m_eq in [qp.m_eq(), relaxed.m_eq()] {
-        if m_eq != 3 {
-            return Err(QpError::SizeMismatch {
-                what: "tracking equalities",
-                expected: 3,
-                got: m_eq,
-            });
-        }
+    if relaxed.n() != n + m {
+        return Err(QpError::SizeMismatch {
+            what: "relaxed QP unknowns",
+            expected: n + m,
+            got: relaxed.n(),
+        });
     }
     let inv_sqrt_rho = 1.0 / relax_weight.sqrt();
     relaxed.Q.fill_with_identity();
     relaxed.p.fill(0.0);
     relaxed.p.rows_mut(0, n).copy_from(&qp.p);
     relaxed.J.fill(0.0);
-    relaxed.J.view_mut((0, 0), (3, n)).copy_from(&qp.J);
-    for i in 0..3 {
+    relaxed.J.view_mut((0, 0), (m, n)).copy_from(&qp.J);
+    for i in 0..m {
         relaxed.J[(i, n + i)] = -inv_sqrt_rho;
     }
     relaxed.d.copy_from(&qp.d);
     relaxed.lower.rows_mut(0, n).copy_from(&qp.lower);
     relaxed.upper.rows_mut(0, n).copy_from(&qp.upper);
-    relaxed.lower.rows_mut(n, 3).fill(f64::NEG_INFINITY);
-    relaxed.upper.rows_mut(n, 3).fill(f64::INFINITY);
+    relaxed.lower.rows_mut(n, m).fill(f64::NEG_INFINITY);
+    relaxed.upper.rows_mut(n, m).fill(f64::INFINITY);
     relaxed.clear_inequalities();
-    let row = &mut data.relaxed_row;
+    let row = &mut data.relaxed_row[..n + m];
     for k in 0..qp.n_ineq {
         for (i, v) in row.iter_mut().enumerate() {
             *v = if i < n { qp.A[(k, i)] } else { 0.0 };
@@ -269,8 +335,8 @@ pub struct CbfAssembly {
     pub recovering: usize,
 }
 
-/// The `cbf` scheme's first level into `qp` (n unknowns, 3 equalities, room for every
-/// pair): eq. 6's `J x = d` at the middle of the control period
+/// The `cbf` scheme's first level into `qp` (n unknowns, 3 equalities — 6 under the pose
+/// task — room for every pair): eq. 6's `J x = d` at the middle of the control period
 /// ([`tracking_equality_midpoint`], with the last command `ddq_prev` and the workspace
 /// `predicted`), `Q = I`, `p = −x_ref`, one barrier row per pair of `input.pairs` that can
 /// bind, and the viable bounds.
@@ -282,6 +348,7 @@ pub struct CbfAssembly {
 /// # Errors
 /// As [`push_barrier_rows`]: pairs that do not fit
 /// the QP, the link shapes or the scene. `qp` then holds the rows that fit.
+/// [`AloaError::SizeMismatch`] when `qp`'s equalities are not the task's.
 ///
 /// # Performance
 /// O(n) per pair plus O(n²) for `Q`; no allocation.
@@ -296,6 +363,7 @@ pub fn assemble_cbf(
     data: &mut SchemeData,
     qp: &mut QpProblem,
 ) -> Result<CbfAssembly, AloaError> {
+    check_task(input, qp)?;
     qp.Q.fill_with_identity();
     data.tracking_rhs = tracking_equality_midpoint(
         settings,
@@ -310,8 +378,25 @@ pub fn assemble_cbf(
         &mut data.dq_mid,
         &mut data.tip_jacobian,
     );
-    qp.J.copy_from(&data.tip_jacobian);
-    qp.d.copy_from(&data.tracking_rhs);
+    if let Some(o) = input.orientation {
+        // The orientation rows at the same middle state (`predicted`, `dq_mid`), against
+        // the reference half a period ahead.
+        let h = 0.5 * dt;
+        let mid = OrientationPoint {
+            rotation: crate::so3::exp(&(o.omega * h + o.domega * (0.5 * h * h))) * o.rotation,
+            omega: o.omega + o.domega * h,
+            domega: o.domega,
+        };
+        data.orientation_rhs = orientation_equality(
+            settings,
+            input.robot,
+            predicted,
+            data.dq_mid.as_view(),
+            &mid,
+            &mut data.angular_jacobian,
+        );
+    }
+    data.write_tracking(qp);
     let limits = input.robot.limits();
     let recovering = viable_bounds(
         limits,

@@ -6,6 +6,7 @@
 //! | file | equation | entry points |
 //! |---|---|---|
 //! | [`tracking`] | eq. 6, the tip-tracking equality `J ddq = d` | [`tracking_rhs`], [`tracking_equality`] |
+//! | [`pose`] | eq. 6 extended to the orientation (`task = "pose"`): `J_ω ddq = d_ω` on the SO(3) log error | [`orientation_rhs`], [`orientation_equality`], [`Task`] |
 //! | [`obstacle`] | eq. 4/5, one inequality row per pair closer than `d_outer` | [`pair_cutoff`], [`point_motion`], [`relative_point_motion`], [`obstacle_row`], [`push_obstacle_rows`] |
 //! | [`bounds`] | eq. 13, joint limits folded into bounds on `ddq` (clamped: see there) | [`joint_bounds`] |
 //! | [`assemble`] | eq. 14–17: the whole QP for ALOA, for MAN, and the relaxed QP | [`assemble_aloa`], [`assemble_man`], [`assemble_relaxed`], [`SchemeData`] |
@@ -39,6 +40,7 @@ pub mod distance_dynamics;
 pub mod man;
 pub mod null_space;
 pub mod obstacle;
+pub mod pose;
 pub mod settings;
 pub mod tracking;
 pub mod viable_bounds;
@@ -48,11 +50,12 @@ pub use assemble::{
     CbfAssembly, SchemeData, StepInput,
 };
 pub use bounds::joint_bounds;
-pub use man::minimum_norm_solution;
+pub use man::{minimum_norm_pose_solution, minimum_norm_solution};
 pub use obstacle::{
     obstacle_row, pair_cutoff, pair_key, point_motion, push_obstacle_rows, relative_point_motion,
     PairPoint,
 };
+pub use pose::{orientation_equality, orientation_error, orientation_rhs, Task};
 pub use settings::{CbfSettings, SchemeSettings};
 pub use tracking::{tracking_equality, tracking_rhs};
 

@@ -4,6 +4,9 @@
 //! which the tracking error obeys `ë + alpha ė + beta e = 0`. The paper's schemes take it at
 //! the step's state ([`tracking_equality`]); `cbf` at the middle of the control period, where
 //! a held command acts ([`tracking_equality_midpoint`]).
+//!
+//! Under the pose task these three rows are followed by three on the tip's orientation
+//! ([`pose`](super::pose)), with the same gains.
 
 use super::SchemeSettings;
 use crate::kinematics::{forward_kinematics, tip_bias_acceleration, tip_jacobian, KinematicsData};
