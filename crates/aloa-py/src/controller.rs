@@ -1,8 +1,8 @@
 //! `aloa.Controller` and `aloa.StepOutput`: wrap [`aloa_core::Controller`] (one control
 //! tick per `step`). Its keyword settings are read by [`crate::settings`].
 
-use crate::convert::{array1, array2, array_matrix, vector, vector3, Finite};
-use crate::errors::{catch, from_core, from_scene, guard, internal};
+use crate::convert::{array1, array2, array_matrix, rotation, vector, vector3, Finite};
+use crate::errors::{catch, from_core, from_scene, guard, internal, value_error};
 use crate::robot::PyRobot;
 use crate::scene::{isometry, PyScene};
 use crate::settings::{settings_dict, settings_from};
@@ -51,6 +51,12 @@ impl PyStepOutput {
     #[getter]
     fn tracking_error(&self) -> f64 {
         self.inner.tracking_error
+    }
+    /// Pose task: the angle between the tip's orientation and the reference (rad; 0 under
+    /// the position task).
+    #[getter]
+    fn orientation_error(&self) -> f64 {
+        self.inner.orientation_error
     }
     /// `cbf`: joints outside their viable set, being brought back (0 otherwise).
     #[getter]
@@ -105,7 +111,12 @@ impl PyController {
         })
     }
 
-    /// Joint accelerations for state `(q, dq)` and tip reference `(r, dr, ddr)`.
+    /// Joint accelerations for state `(q, dq)` and tip reference `(r, dr, ddr)`; under
+    /// `task="pose"` also the orientation reference `(R, omega, domega)` (`(3, 3)`, `(3,)`,
+    /// `(3,)`, world frame; `omega`, `domega` zero if omitted). Without one the pose task
+    /// holds the tip's current orientation.
+    #[pyo3(signature = (q, dq, r, dr, ddr, orientation=None, omega=None, domega=None))]
+    #[allow(clippy::too_many_arguments)]
     fn step(
         &mut self,
         q: &Bound<'_, PyAny>,
@@ -113,14 +124,45 @@ impl PyController {
         r: &Bound<'_, PyAny>,
         dr: &Bound<'_, PyAny>,
         ddr: &Bound<'_, PyAny>,
+        orientation: Option<&Bound<'_, PyAny>>,
+        omega: Option<&Bound<'_, PyAny>>,
+        domega: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PyStepOutput> {
         let n = self.inner.robot().dof();
         let q = vector(q, "q", Some(n), Finite::Required)?;
         let dq = vector(dq, "dq", Some(n), Finite::Required)?;
         let (r, dr, ddr) = (vector3(r, "r")?, vector3(dr, "dr")?, vector3(ddr, "ddr")?);
+        let orientation = orientation.filter(|v| !v.is_none());
+        let omega = omega.filter(|v| !v.is_none());
+        let domega = domega.filter(|v| !v.is_none());
+        let rate = |o: Option<&Bound<'_, PyAny>>, name: &str| match o {
+            Some(v) => vector3(v, name),
+            None => Ok(nalgebra::Vector3::zeros()),
+        };
+        let target = match orientation {
+            Some(o) => Some(aloa_core::path::OrientationPoint {
+                rotation: rotation(o, "orientation")?,
+                omega: rate(omega, "omega")?,
+                domega: rate(domega, "domega")?,
+            }),
+            None if omega.is_some() || domega.is_some() => {
+                return Err(value_error(
+                    "orientation",
+                    "omega and domega need the orientation they are the rates of",
+                ));
+            }
+            None => None,
+        };
         let ctrl = &mut self.inner;
         guard(|| {
-            let out = ctrl.step(&q, &dq, &r, &dr, &ddr).map_err(from_core)?;
+            let out = match &target {
+                Some(o) => {
+                    let reference = aloa_core::PathPoint { r, dr, ddr };
+                    ctrl.step_pose(&q, &dq, &reference, o)
+                }
+                None => ctrl.step(&q, &dq, &r, &dr, &ddr),
+            }
+            .map_err(from_core)?;
             Ok(PyStepOutput {
                 inner: out,
                 ddq: ctrl.ddq().to_vec(),

@@ -44,6 +44,7 @@ struct Arrays {
     tip: PyOnceLock<Py<PyArray2<f64>>>,
     reference: PyOnceLock<Py<PyArray2<f64>>>,
     error: PyOnceLock<Py<PyArray1<f64>>>,
+    orientation_error: PyOnceLock<Py<PyArray1<f64>>>,
     min_distance: PyOnceLock<Py<PyArray1<f64>>>,
     iterations: PyOnceLock<Py<PyArray1<u32>>>,
     residual: PyOnceLock<Py<PyArray1<f64>>>,
@@ -60,6 +61,7 @@ impl Default for Arrays {
             tip: PyOnceLock::new(),
             reference: PyOnceLock::new(),
             error: PyOnceLock::new(),
+            orientation_error: PyOnceLock::new(),
             min_distance: PyOnceLock::new(),
             iterations: PyOnceLock::new(),
             residual: PyOnceLock::new(),
@@ -398,6 +400,7 @@ impl PyTrajectory {
             tip: points(tip, "tip")?,
             reference: points(reference, "reference")?,
             error: records(error, "error", n, 1, Finite::Required)?,
+            orientation_error: Vec::new(),
             min_distance: records(min_distance, "min_distance", n, 1, Finite::AllowInf)?,
             status: status
                 .iter()
@@ -489,6 +492,13 @@ impl PyTrajectory {
     #[getter]
     fn error<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         shared(py, &self.arrays.error, || array1(py, &self.inner.error))
+    }
+    /// Pose task: the tip's orientation error (rad), `(N,)`; empty under the position task.
+    #[getter]
+    fn orientation_error<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        shared(py, &self.arrays.orientation_error, || {
+            array1(py, &self.inner.orientation_error)
+        })
     }
     /// Minimum link–obstacle distance (m), `(N,)`.
     #[getter]

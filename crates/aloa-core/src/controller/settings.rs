@@ -266,7 +266,7 @@ pub const SETTINGS: [Setting; 21] = [
     Setting {
         name: "task",
         kind: SettingKind::Choice(&["position", "pose"]),
-        doc: "what the tip tracks: its position (the paper) or its pose (position and orientation)",
+        doc: "what the tip tracks: position (paper) or pose",
         keyword: true,
         get: |s| SettingValue::Choice(s.task.as_str()),
         set: |s, v| {

@@ -54,6 +54,7 @@ SolverName = Literal["pc", "clarabel"]
 class Settings(TypedDict, total=False):
     """Keyword settings of ``Controller``, ``simulate`` and ``Scenario.simulate``."""
 
+    task: Literal["position", "pose"]  # what the tip tracks: position (paper) or pose ("position")
     alpha: float  # eq. 6 velocity gain (1.75)
     beta: float  # eq. 6 position gain (1.75)
     kp: float  # eq. 13 position-limit gain, 1/s^2 (25)
@@ -353,6 +354,9 @@ class StepOutput:
     @property
     def tracking_error(self) -> float: ...
     @property
+    def orientation_error(self) -> float:
+        """Pose task: angle between the tip's orientation and the reference (rad)."""
+    @property
     def recovering_joints(self) -> int: ...
     @property
     def barrier_margin(self) -> float: ...
@@ -378,7 +382,12 @@ class Controller:
         r: npt.ArrayLike,
         dr: npt.ArrayLike,
         ddr: npt.ArrayLike,
-    ) -> StepOutput: ...
+        orientation: npt.ArrayLike | None = None,
+        omega: npt.ArrayLike | None = None,
+        domega: npt.ArrayLike | None = None,
+    ) -> StepOutput:
+        """Under task="pose", ``orientation`` (3, 3) with its rates ``omega``, ``domega`` (3,)
+        is the tip's reference (world frame); without one the current orientation is held."""
     def last_qp(self) -> dict[str, Any]:
         """Q, p, J, d, A, b, lower, upper (arrays), n_ineq and row_keys of the last QP."""
     @property
@@ -577,6 +586,9 @@ class Trajectory:
     def reference(self) -> _F: ...
     @property
     def error(self) -> _F: ...
+    @property
+    def orientation_error(self) -> _F:
+        """Pose task: the tip's orientation error per step (rad); empty otherwise."""
     @property
     def min_distance(self) -> _F: ...
     @property

@@ -274,6 +274,8 @@ def run(
     contacts: list[Contact] = []
     tau_max = pm.torque_max
     start = robot.tip_position(q)
+    # The pose task follows the path's orientation from the tip's own at the start.
+    start_rotation = robot.tip_pose(q)[:3, :3] if controller.settings["task"] == "pose" else None
     q_r, dq_r = q.copy(), dq.copy()
     a = np.zeros(m.nv)
     Ma = np.zeros(m.nv)
@@ -300,7 +302,10 @@ def run(
                 run_status, message = "unstable", f"MuJoCo's state is not finite at t = {t:.6g} s"
                 break
             r, dr, ddr = path.evaluate(t, start)
-            out = controller.step(q, dq, r, dr, ddr)
+            if start_rotation is None:
+                out = controller.step(q, dq, r, dr, ddr)
+            else:
+                out = controller.step(q, dq, r, dr, ddr, *path.orientation(t, start_rotation))
             ddq = out.ddq
             a[:] = 0.0
             a[va] = ddq + kp * (q_r - q) + kd * (dq_r - dq)
