@@ -1,5 +1,6 @@
 //! The settings table: every entry reads and writes its own field of `ControllerSettings`
-//! and nothing else, its defaults are SPEC §1's, its choices are exactly the enums' names,
+//! and nothing else, its defaults are SPEC §1's (and §8's for the cbf rows, cbf being the
+//! default scheme), its choices are exactly the enums' names,
 //! and a value of the wrong kind is refused by name.
 
 use aloa_core::qp::QpSolverKind;
@@ -26,10 +27,10 @@ fn defaults_are_the_papers() {
         ("polish", SettingValue::Flag(true)),
         ("on_failure", SettingValue::Choice("relax")),
         ("relax_weight", SettingValue::Float(1e6)),
-        ("dt", SettingValue::Float(0.001)),
+        ("dt", SettingValue::Float(1e-3)),
         ("barrier_rate", SettingValue::Float(10.0)),
         ("brake_fraction", SettingValue::Float(0.5)),
-        ("barrier_margin", SettingValue::Float(0.001)),
+        ("barrier_margin", SettingValue::Float(1e-3)),
         ("damping", SettingValue::Float(4.0)),
         ("posture", SettingValue::Float(4.0)),
     ];
@@ -43,7 +44,7 @@ fn defaults_are_the_papers() {
         .filter(|s| s.keyword)
         .map(|s| s.name)
         .collect();
-    assert_eq!(keywords.len(), SETTINGS.len() - 2);
+    assert_eq!(keywords.len(), 19);
     assert!(!keywords.contains(&"scheme") && !keywords.contains(&"solver"));
 }
 
@@ -107,12 +108,7 @@ fn choices_are_exactly_the_enums_names() {
         SettingKind::Choice(names) => names.to_vec(),
         k => panic!("{name} is {k:?}"),
     };
-    // The table lists the default scheme first.
-    let mut schemes = names("scheme");
-    schemes.sort_unstable();
-    let mut all = Scheme::ALL.map(Scheme::as_str).to_vec();
-    all.sort_unstable();
-    assert_eq!(schemes, all);
+    assert_eq!(names("scheme"), Scheme::ALL.map(Scheme::as_str).to_vec());
     assert_eq!(names("task"), Task::ALL.map(Task::as_str).to_vec());
     assert_eq!(
         names("on_failure"),
