@@ -11,8 +11,8 @@ use aloa_core::path::{OrientationProfile, Oriented};
 use aloa_core::scheme::{orientation_error, orientation_rhs, Task};
 use aloa_core::so3::{exp, left_jacobian_inverse};
 use aloa_core::{
-    simulate, Controller, ControllerSettings, MoveSequence, Robot, Scene, Scheme, SchemeSettings,
-    SimOptions,
+    simulate, Controller, ControllerSettings, MoveSequence, Path, Robot, Scene, Scheme,
+    SchemeSettings, SimOptions,
 };
 use common::Rng;
 use nalgebra::{DVector, Matrix3xX, UnitQuaternion, Vector3};
@@ -173,4 +173,63 @@ fn every_scheme_converges_from_an_orientation_offset() {
             "{scheme:?}: the tip ends {end_position} m off"
         );
     }
+}
+
+#[test]
+fn every_aloa_pose_qp_past_the_window_agrees_with_clarabel() {
+    // The paper's fig3 run (circle past the window) with the tool also turning by 0.3 rad:
+    // six equalities and the obstacle rows, each step's QP solved by the eq.-19 solver and
+    // by Clarabel.
+    let robot = Robot::pa10();
+    let sc = aloa_core::scenario("fig3").unwrap();
+    let settings = ControllerSettings {
+        task: Task::Pose,
+        ..sc.settings()
+    };
+    let mut ctrl = Controller::new(&robot, &sc.obstacle.scene(), settings).unwrap();
+    let (mut q, mut dq) = (robot.home().as_slice().to_vec(), vec![0.0; robot.dof()]);
+    let kin = ctrl.kinematics_at(&q);
+    let (start, start_r) = (kin.tip_position(), kin.tip_pose().rotation);
+    let path = Oriented {
+        path: sc.path.curve(),
+        orientation: OrientationProfile::keys(
+            &[8.0],
+            &[exp(&Vector3::new(0.0, 0.0, 0.3)) * start_r],
+        )
+        .unwrap(),
+    };
+    let mut oracle: Option<aloa_core::qp::ClarabelOracle> = None;
+    let (dt, mut with_rows, mut relaxed) = (0.005, 0, 0);
+    for k in 0..=2000 {
+        let t = k as f64 * dt;
+        let (p, o) = (path.evaluate(t, &start), path.orientation(t, &start_r));
+        let out = ctrl.step_pose(&q, &dq, &p, &o).unwrap();
+        let qp = ctrl.last_qp();
+        assert_eq!(qp.m_eq(), 6);
+        let oracle = oracle.get_or_insert_with(|| aloa_core::qp::ClarabelOracle::for_problem(qp));
+        let info = oracle.solve(qp);
+        if out.status.is_solved() {
+            assert!(info.status.is_solved(), "Clarabel at step {k}: {info:?}");
+            let dx = ctrl
+                .ddq()
+                .iter()
+                .zip(oracle.x())
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            assert!(dx <= 1e-6, "step {k}: |x_pc − x_clarabel|∞ = {dx:e}");
+            with_rows += (qp.n_ineq > 0) as usize;
+        } else {
+            // Six rows leave the PA10 two degrees of freedom: where the window's row and the
+            // bounds leave none for tracking, both solvers find the QP infeasible (the
+            // controller then relaxes tracking, or brakes).
+            assert!(!info.status.is_solved(), "Clarabel solved step {k}'s QP");
+            relaxed += 1;
+        }
+        aloa_core::sim::integrate(&mut q, &mut dq, ctrl.ddq(), dt);
+    }
+    assert!(
+        with_rows > 100,
+        "{with_rows} solved steps had obstacle rows"
+    );
+    eprintln!("{relaxed} of 2001 steps not solved, {with_rows} solved with rows");
 }
