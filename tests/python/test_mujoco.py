@@ -431,3 +431,21 @@ def test_distance_table_counts_add_up(panda):
     # aloa's Panda is centre-lines: its distances are larger than the meshes'.
     assert t["offset_median"] > 0.0
     assert "| agree |" in am.format_table([("panda", t)])
+
+
+def test_a_pose_task_turns_the_tool_under_physics(panda):
+    # task="pose" on MuJoCo's Panda: the run follows the path's orientation (from the tip's
+    # own at the start), as the kinematic simulation does.
+    robot = panda.robot()
+    start = robot.tip_pose(robot.q0)[:3, :3]
+    c, s = math.cos(0.3), math.sin(0.3)
+    goal = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ start
+    path = aloa.Path.line([0.0, 0.05, 0.0], 1.0, orientation=goal)
+    ctrl = aloa.Controller(robot, aloa.Scene([]), task="pose")
+    res = am.run(panda, ctrl, path, control_dt=1e-3, duration=1.5)
+    assert res.status == "completed", res.message
+    end = robot.tip_pose(res.trajectory.q[-1])[:3, :3]
+    angle = math.acos(np.clip((np.trace(end @ goal.T) - 1) / 2, -1, 1))
+    assert angle < 2e-3
+    kinematic = aloa.simulate(robot, aloa.Scene([]), path, dt=1e-3, duration=1.5, task="pose")
+    assert res.summary()["max_error"] <= 2.0 * kinematic.error.max() + 1e-4
