@@ -131,6 +131,9 @@ def step_calls(robot, ctrl):
         ("step(r)", lambda v: ctrl.step(q, dq, v, z, z), r0),
         ("step(dr)", lambda v: ctrl.step(q, dq, r0, v, z), z),
         ("step(ddr)", lambda v: ctrl.step(q, dq, r0, z, v), z),
+        ("step(orientation)", lambda v: ctrl.step(q, dq, r0, z, z, v), np.eye(3)),
+        ("step(omega)", lambda v: ctrl.step(q, dq, r0, z, z, np.eye(3), v), z),
+        ("step(domega)", lambda v: ctrl.step(q, dq, r0, z, z, np.eye(3), z, v), z),
     ]
 
 
@@ -199,6 +202,36 @@ def path_calls(robot):
         ("Path.sample(times)", lambda v: circle.sample(v, start), np.array([0.0, 1.0, 2.5])),
         ("Path.sample(start)", lambda v: circle.sample([0.0, 1.0], v), start),
         ("Path.waypoints", lambda v: aloa.Path.waypoints(v, 2.0), np.array([[0.1, 0.0, 0.0]])),
+        (
+            "Path.circle(center)",
+            lambda v: aloa.Path.circle(center=v, normal=[0, 0, 1]),
+            np.array([0.1, 0.0, 0.0]),
+        ),
+        (
+            "Path.circle(normal)",
+            lambda v: aloa.Path.circle(center=[0.1, 0, 0], normal=v),
+            np.array([0.0, 0.0, 1.0]),
+        ),
+        ("Path.moves(points)", lambda v: aloa.Path.moves(v, [1.0]), np.array([[0.1, 0.0, 0.0]])),
+        (
+            "Path.moves(durations)",
+            lambda v: aloa.Path.moves([[0.1, 0, 0], [0, 0.1, 0]], v),
+            np.array([1.0, 2.0]),
+        ),
+        (
+            "Path.moves(orientations)",
+            lambda v: aloa.Path.moves([[0.1, 0, 0]], [1.0], orientations=v),
+            np.eye(3)[None],
+        ),
+        ("Path.line(to)", lambda v: aloa.Path.line(v, 1.0), np.array([0.0, 0.0, 0.1])),
+        ("Path.line(orientation)", lambda v: aloa.Path.line([0, 0, 0.1], 1.0, v), np.eye(3)),
+        ("Path.with_orientation", lambda v: circle.with_orientation(v), np.eye(3)),
+        (
+            "Path.with_orientations(times)",
+            lambda v: circle.with_orientations(v, np.eye(3)[None].repeat(2, 0)),
+            np.array([1.0, 2.0]),
+        ),
+        ("Path.orientation(start)", lambda v: circle.orientation(1.0, v), np.eye(3)),
     ]
 
 
@@ -378,6 +411,9 @@ def test_every_scalar_argument_refuses_hostile_values_with_a_clear_exception(pa1
         "Path.circle(duration)": lambda v: aloa.Path.circle(duration=v),
         "Path.rhodonea(k)": lambda v: aloa.Path.rhodonea(k=v),
         "Path.waypoints(duration)": lambda v: aloa.Path.waypoints([[0.1, 0, 0]], v),
+        "Path.line(duration)": lambda v: aloa.Path.line([0, 0, 0.1], v),
+        "Path.hold(duration)": lambda v: aloa.Path.hold(v),
+        "Path.orientation(t)": lambda v: aloa.paths.circle().orientation(v),
         "Path.evaluate(t)": lambda v: aloa.paths.circle().evaluate(v, [0, 0, 0]),
         "solve_qp(tol)": lambda v: aloa.solve_qp(np.eye(2), np.ones(2), tol=v),
         "solve_qp(max_iter)": lambda v: aloa.solve_qp(np.eye(2), np.ones(2), max_iter=v),
