@@ -124,6 +124,27 @@ def test_clarabel_controller_honours_tol_and_max_iter(pa10, window):
     assert loose.settings["tol"] == 1e-3
 
 
+@pytest.mark.parametrize("scheme", ["cbf", "aloa"])
+def test_a_step_budget_that_ran_out_says_so_and_keeps_the_bounds(pa10, window, scheme):
+    q, dq, (r, dr, ddr) = mid_run_state(pa10, window)
+    # 1 ns: spent before the solver starts.
+    ctrl = aloa.Controller(pa10, window, scheme=scheme, deadline_us=1e-3)
+    assert ctrl.settings["deadline_us"] == 1e-3
+    out = ctrl.step(q, dq, r, dr, ddr)
+    assert out.status == "max_time"
+    qp = ctrl.last_qp()
+    assert np.all(np.isfinite(out.ddq))
+    assert np.all(out.ddq >= qp["lower"] - 1e-12) and np.all(out.ddq <= qp["upper"] + 1e-12)
+    # A generous budget changes nothing; infinity is none.
+    full = aloa.Controller(pa10, window, scheme=scheme).step(q, dq, r, dr, ddr)
+    generous = aloa.Controller(pa10, window, scheme=scheme, deadline_us=1e9)
+    assert generous.step(q, dq, r, dr, ddr).ddq.tolist() == full.ddq.tolist()
+    assert aloa.Controller(pa10, window, deadline_us=np.inf).settings["deadline_us"] == np.inf
+    for bad in (0.0, -1.0, np.nan):
+        with pytest.raises(ValueError, match="deadline_us"):
+            aloa.Controller(pa10, window, deadline_us=bad)
+
+
 def test_settings_are_applied_and_reported(pa10, window):
     assert aloa.Controller(pa10, window).settings["scheme"] == "cbf"  # the default
     ctrl = aloa.Controller(

@@ -25,6 +25,13 @@ pub struct ControllerSettings {
     /// What to command when the QP is not solved (infeasible or cap reached). The `cbf`
     /// scheme has its own levels and never brakes ignoring obstacles; it ignores this.
     pub on_failure: Fallback,
+    /// Time budget of one step in microseconds (`None`: none): from the call of
+    /// [`Controller::step`](super::Controller::step), kinematics, distances, the QP and its
+    /// fallback share it. The solvers stop by then (see
+    /// [`PcSettings::deadline_us`](crate::qp::PcSettings::deadline_us)); the step then
+    /// commands the best candidate found that keeps every bound and obstacle row, and says
+    /// so ([`StepStatus::MaxTime`](super::StepStatus::MaxTime)). Default `None`.
+    pub deadline_us: Option<f64>,
     /// Weight ρ of the tracking residual in the relaxed QP of [`Fallback::RelaxTracking`].
     /// Default 1e6: large enough that the tip still tracks to ~1e-6 of the demand, small
     /// enough to keep the relaxed QP well conditioned.
@@ -86,6 +93,7 @@ impl Default for ControllerSettings {
                 ..QpSettings::default()
             },
             on_failure: Fallback::RelaxTracking,
+            deadline_us: None,
             relax_weight: 1e6,
             cbf: CbfSettings::default(),
             dt: 1e-3,
@@ -100,6 +108,12 @@ impl ControllerSettings {
         if !(self.relax_weight.is_finite() && self.relax_weight > 0.0) {
             return Err(AloaError::InvalidSetting {
                 name: "relax_weight",
+                reason: "must be finite and positive".into(),
+            });
+        }
+        if !self.deadline_us.is_none_or(|t| t > 0.0 && t.is_finite()) {
+            return Err(AloaError::InvalidSetting {
+                name: "deadline_us",
                 reason: "must be finite and positive".into(),
             });
         }
@@ -230,13 +244,13 @@ macro_rules! float_setting {
 }
 
 /// Every setting of a [`ControllerSettings`] that a front end can read or write by name,
-/// in a fixed order: the scheme and the solver, the task, then eq. 6's and eq. 13's coefficients, the
-/// distance thresholds, the solver's tolerance and cap, the fallback, and the `cbf`
-/// scheme's control period and coefficients.
+/// in a fixed order: the scheme and the solver, the task, then eq. 6's and eq. 13's
+/// coefficients, the distance thresholds, the solver's tolerance and cap, the fallback, the
+/// step's time budget, and the `cbf` scheme's control period and coefficients.
 ///
 /// `tol` and `max_iter` write both solvers' values and read the one of the solver in use;
 /// `polish` is the eq.-19 solver's.
-pub const SETTINGS: [Setting; 21] = [
+pub const SETTINGS: [Setting; 22] = [
     Setting {
         name: "scheme",
         kind: SettingKind::Choice(&["cbf", "aloa", "man"]),
@@ -364,6 +378,20 @@ pub const SETTINGS: [Setting; 21] = [
         "weight of the tracking residual in the relaxed QP",
         |s| s.relax_weight
     ),
+    Setting {
+        name: "deadline_us",
+        kind: SettingKind::Float,
+        doc: "time budget of one step, us (inf: none)",
+        keyword: true,
+        // No budget is infinity here: the table's values are plain numbers.
+        get: |s| SettingValue::Float(s.deadline_us.unwrap_or(f64::INFINITY)),
+        set: |s, v| {
+            if let SettingValue::Float(x) = v {
+                s.deadline_us = (x != f64::INFINITY).then_some(x);
+            }
+            Ok(())
+        },
+    },
     float_setting!(
         "dt",
         "cbf: the control period it plans over, s (simulate sets it)",

@@ -7,11 +7,16 @@ use crate::qp::QpStatus;
 pub enum StepStatus {
     /// The QP (or MAN's pseudo-inverse) was solved; `ddq` is its solution.
     Solved,
-    /// The solver's iteration cap was reached; `ddq` is the braking command (`cbf`: the
-    /// corner of the bounds that pushes hardest out of the violated barrier rows).
+    /// The solver's work cap (`max_iter`) was reached. `ddq` is the best candidate the
+    /// solves found that keeps every bound and obstacle row (`aloa`: from the relaxed QP
+    /// when it ran; tracking as close as it got), or else the braking command (and always
+    /// with [`Fallback::Brake`](super::Fallback::Brake)); `cbf`: else the corner of the
+    /// bounds that pushes hardest out of the violated barrier rows.
     MaxIterations,
-    /// The solver's time budget (`deadline_us`) ran out first; handled as
-    /// [`StepStatus::MaxIterations`].
+    /// The time budget ran out first: the step's
+    /// ([`ControllerSettings::deadline_us`](super::ControllerSettings::deadline_us)) or a
+    /// solve's ([`PcSettings::deadline_us`](crate::qp::PcSettings::deadline_us)); `ddq` as
+    /// for [`StepStatus::MaxIterations`].
     MaxTime,
     /// The QP was not solved; `ddq` solves the relaxed QP of
     /// [`Fallback::RelaxTracking`](super::Fallback::RelaxTracking) (bounds and obstacle rows
@@ -56,6 +61,11 @@ impl StepStatus {
     /// `true` only for [`StepStatus::Solved`].
     pub const fn is_solved(self) -> bool {
         matches!(self, StepStatus::Solved)
+    }
+    /// `true` when a solve ran out of its budget: [`StepStatus::MaxIterations`] or
+    /// [`StepStatus::MaxTime`].
+    pub const fn is_out_of_budget(self) -> bool {
+        matches!(self, StepStatus::MaxIterations | StepStatus::MaxTime)
     }
     /// All statuses, in a fixed order (for counting).
     pub const ALL: [StepStatus; 10] = [

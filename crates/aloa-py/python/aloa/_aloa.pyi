@@ -67,6 +67,7 @@ class RunSettings(TypedDict, total=False):
     polish: bool  # verified active-set acceleration of eq. 19 (True)
     on_failure: Literal["relax", "brake"]  # on an unsolved QP: relax tracking, or brake ("relax")
     relax_weight: float  # weight of the tracking residual in the relaxed QP (1e6)
+    deadline_us: float  # time budget of one step, us (inf: none) (inf)
     barrier_rate: float  # cbf: how fast a pair's braking margin may shrink, 1/s (10)
     brake_fraction: float  # cbf: share of the acceleration limits braking plans with (0.5)
     barrier_margin: float  # cbf: distance kept above d_inner, m (0.001)
@@ -433,6 +434,7 @@ def solve_qp(
     tol: float | None = None,
     max_iter: int | None = None,
     polish: bool | None = None,
+    deadline_us: float | None = None,
 ) -> QpResult:
     """min 1/2 x'Qx + p'x  s.t.  J x = d,  A x <= b,  lower <= x <= upper."""
 
@@ -449,6 +451,7 @@ class QpSolver:
         tol: float | None = None,
         max_iter: int | None = None,
         polish: bool | None = None,
+        deadline_us: float | None = None,
     ) -> Self: ...
     def solve(
         self,
