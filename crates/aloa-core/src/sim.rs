@@ -18,7 +18,8 @@ use crate::error::AloaError;
 use crate::memory::{bytes_of, try_with_capacity, OutOfMemory};
 use crate::path::Path;
 use crate::robot::JointLimits;
-use nalgebra::{Isometry3, Point3, Vector3};
+use crate::scheme::Task;
+use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
 use std::ops::ControlFlow;
 use std::time::Instant;
 
@@ -87,6 +88,9 @@ pub struct Trajectory {
     pub tip: Vec<[f64; 3]>,
     pub reference: Vec<[f64; 3]>,
     pub error: Vec<f64>,
+    /// Pose task: the tip's orientation error per step (rad); empty under the position
+    /// task.
+    pub orientation_error: Vec<f64>,
     pub min_distance: Vec<f64>,
     pub status: Vec<StepStatus>,
     pub iterations: Vec<u32>,
@@ -209,6 +213,10 @@ pub struct Simulation<'a> {
     q: Vec<f64>,
     dq: Vec<f64>,
     start: Point3<f64>,
+    /// The tip's orientation at the start, which the path's orientation starts from.
+    start_rotation: UnitQuaternion<f64>,
+    /// The controller tracks the pose (`Task::Pose`), not only the position.
+    pose: bool,
     dt: f64,
     steps: usize,
     next: usize,
@@ -226,6 +234,8 @@ pub struct StepRecord<'a> {
     pub tip: [f64; 3],
     pub reference: [f64; 3],
     pub output: StepOutput,
+    /// The step tracked the pose: its orientation error is recorded.
+    pub pose: bool,
     /// The scene as the step saw it; its poses are recorded when some obstacle moves.
     pub scene: &'a Scene,
     pub obstacles_move: bool,
@@ -284,13 +294,17 @@ impl<'a> Simulation<'a> {
         let home = controller.robot().home().as_slice().to_vec();
         let q = init(options.q0.as_deref(), &home, n, "q0")?;
         let dq = init(options.dq0.as_deref(), &vec![0.0; n], n, "dq0")?;
-        let start = controller.kinematics_at(&q).tip_position();
+        let start_kin = controller.kinematics_at(&q);
+        let (start, start_rotation) = (start_kin.tip_position(), start_kin.tip_pose().rotation);
+        let pose = controller.settings().task == Task::Pose;
         Ok(Self {
             controller,
             path,
             q,
             dq,
             start,
+            start_rotation,
+            pose,
             dt,
             steps: steps as usize,
             next: 0,
@@ -323,6 +337,11 @@ impl<'a> Simulation<'a> {
         self.controller
     }
 
+    /// `true` if the controller tracks the pose: the run records the orientation error.
+    pub fn tracks_pose(&self) -> bool {
+        self.pose
+    }
+
     /// `true` if some obstacle moves along a trajectory.
     pub fn obstacles_move(&self) -> bool {
         !self.moving.is_empty()
@@ -350,13 +369,19 @@ impl<'a> Simulation<'a> {
             scene.set_motion(*i, motion)?;
         }
         let reference = self.path.evaluate(t, &self.start);
-        let output = self.controller.step(
-            &self.q,
-            &self.dq,
-            &reference.r,
-            &reference.dr,
-            &reference.ddr,
-        )?;
+        let output = if self.pose {
+            let orientation = self.path.orientation(t, &self.start_rotation);
+            self.controller
+                .step_pose(&self.q, &self.dq, &reference, &orientation)?
+        } else {
+            self.controller.step(
+                &self.q,
+                &self.dq,
+                &reference.r,
+                &reference.dr,
+                &reference.ddr,
+            )?
+        };
         self.next = k + 1;
         let tip = self.controller.kinematics().tip_position();
         Ok(Some(StepRecord {
@@ -367,6 +392,7 @@ impl<'a> Simulation<'a> {
             tip: [tip.x, tip.y, tip.z],
             reference: reference.r.into(),
             output,
+            pose: self.pose,
             scene: self.controller.scene(),
             obstacles_move: !self.moving.is_empty(),
         }))
@@ -429,6 +455,9 @@ impl Trajectory {
         let mut tr = Self::with_capacity(run.dof(), run.dt(), run.rows(), moving_scene, max_bytes)?;
         tr.settings = controller.settings().clone();
         tr.limits = controller.robot().limits().clone();
+        if run.tracks_pose() {
+            tr.orientation_error = try_with_capacity(run.rows(), "trajectory record")?;
+        }
         Ok(tr)
     }
 
@@ -470,6 +499,8 @@ impl Trajectory {
             tip: try_with_capacity(rows, WHAT)?,
             reference: try_with_capacity(rows, WHAT)?,
             error: try_with_capacity(rows, WHAT)?,
+            // Sized by `for_run` when the run tracks the pose.
+            orientation_error: Vec::new(),
             min_distance: try_with_capacity(rows, WHAT)?,
             status: try_with_capacity(rows, WHAT)?,
             iterations: try_with_capacity(rows, WHAT)?,
@@ -491,6 +522,9 @@ impl Trajectory {
         self.tip.push(step.tip);
         self.reference.push(step.reference);
         self.error.push(out.tracking_error);
+        if step.pose {
+            self.orientation_error.push(out.orientation_error);
+        }
         self.min_distance.push(out.min_distance);
         self.status.push(out.status);
         self.iterations.push(out.iterations);

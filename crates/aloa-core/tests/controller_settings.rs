@@ -4,15 +4,17 @@
 //! and a value of the wrong kind is refused by name.
 
 use aloa_core::qp::QpSolverKind;
+use aloa_core::scheme::Task;
 use aloa_core::{
     setting, AloaError, ControllerSettings, Fallback, Scheme, SettingKind, SettingValue, SETTINGS,
 };
 
 #[test]
 fn defaults_are_the_papers() {
-    let want: [(&str, SettingValue<'static>); 24] = [
+    let want: [(&str, SettingValue<'static>); 25] = [
         ("scheme", SettingValue::Choice("cbf")),
         ("solver", SettingValue::Choice("pc")),
+        ("task", SettingValue::Choice("position")),
         ("alpha", SettingValue::Float(1.75)),
         ("beta", SettingValue::Float(1.75)),
         ("kp", SettingValue::Float(25.0)),
@@ -48,7 +50,7 @@ fn defaults_are_the_papers() {
         .filter(|s| s.keyword)
         .map(|s| s.name)
         .collect();
-    assert_eq!(keywords.len(), 22);
+    assert_eq!(keywords.len(), 23);
     assert!(!keywords.contains(&"scheme") && !keywords.contains(&"solver"));
 }
 
@@ -117,6 +119,7 @@ fn choices_are_exactly_the_enums_names() {
         k => panic!("{name} is {k:?}"),
     };
     assert_eq!(names("scheme"), Scheme::ALL.map(Scheme::as_str).to_vec());
+    assert_eq!(names("task"), Task::ALL.map(Task::as_str).to_vec());
     assert_eq!(
         names("on_failure"),
         Fallback::ALL.map(Fallback::as_str).to_vec()
