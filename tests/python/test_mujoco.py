@@ -298,8 +298,37 @@ def test_moving_obstacle_is_a_mocap_body_the_controller_sees(panda):
     np.testing.assert_allclose(ctrl.scene.obstacles[0].pose[:3, 3], motion(0.5)[0][:3, 3])
     d = res.trajectory.min_distance
     assert d[-1] < d[0]  # the sphere came closer
+    # ... and was told how it moves (cbf anticipates it): the line's own velocity.
+    linear, angular = ctrl.scene.obstacles[0].velocity
+    np.testing.assert_allclose(linear, [0.0, -0.2, 0.0], atol=1e-9)
+    np.testing.assert_allclose(angular, np.zeros(3), atol=1e-9)
     with pytest.raises(IndexError):
         am.run(panda, ctrl, duration=0.01, obstacle_motion=lambda t: {3: np.eye(4)})
+
+
+def test_a_turning_accelerating_obstacle_tells_the_controller_its_motion(panda):
+    # A box turning about z at w rad/s and accelerating along x at a m/s^2: the
+    # controller's scene holds the closed-form velocity and acceleration at the end.
+    robot = panda.robot()
+    c0 = robot.tip_position(robot.q0) + np.array([0.0, 0.5, 0.0])
+    w, acc, duration = 0.7, 0.3, 0.2
+
+    def motion(t):
+        pose = np.eye(4)
+        c, s = math.cos(w * t), math.sin(w * t)
+        pose[:3, :3] = [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]
+        pose[:3, 3] = c0 + np.array([0.5 * acc * t * t, 0.0, 0.0])
+        return {0: pose}
+
+    ctrl = aloa.Controller(robot, aloa.Scene([aloa.Box(c0, [0.05, 0.05, 0.05])]))
+    res = am.run(panda, ctrl, aloa.Path.circle(radius=0.02, duration=duration),
+                 obstacle_motion=motion)
+    assert res.status == "completed"
+    o = ctrl.scene.obstacles[0]
+    linear, angular = o.velocity
+    np.testing.assert_allclose(linear, [acc * duration, 0.0, 0.0], atol=1e-7)
+    np.testing.assert_allclose(angular, [0.0, 0.0, w], atol=1e-7)
+    np.testing.assert_allclose(o.acceleration[0], [acc, 0.0, 0.0], atol=1e-5)
 
 
 def test_progress_can_stop_a_run_and_keeps_what_was_done(panda):

@@ -7,6 +7,7 @@ use crate::robot::PyRobot;
 use crate::scene::{isometry, PyScene};
 use crate::settings::{settings_dict, settings_from};
 use aloa_core::{Controller, ControllerSettings, StepOutput};
+use nalgebra::Vector3;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -179,6 +180,50 @@ impl PyController {
             self.inner
                 .scene_mut()
                 .set_pose(index, pose)
+                .map_err(from_scene)
+        })
+    }
+
+    /// Sets how obstacle `index` moves now (its frame's linear and angular velocity, world
+    /// coordinates), as `Scene.set_velocity` does: the `cbf` scheme anticipates it.
+    #[pyo3(signature = (index, linear, angular=None))]
+    fn set_obstacle_velocity(
+        &mut self,
+        index: usize,
+        linear: &Bound<'_, PyAny>,
+        angular: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let linear = vector3(linear, "linear")?;
+        let angular = match angular {
+            Some(a) if !a.is_none() => vector3(a, "angular")?,
+            _ => Vector3::zeros(),
+        };
+        guard(|| {
+            self.inner
+                .scene_mut()
+                .set_velocity(index, linear, angular)
+                .map_err(from_scene)
+        })
+    }
+
+    /// Sets the acceleration of obstacle `index`'s frame (linear and angular, world
+    /// coordinates), as `Scene.set_acceleration` does.
+    #[pyo3(signature = (index, linear, angular=None))]
+    fn set_obstacle_acceleration(
+        &mut self,
+        index: usize,
+        linear: &Bound<'_, PyAny>,
+        angular: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let linear = vector3(linear, "linear")?;
+        let angular = match angular {
+            Some(a) if !a.is_none() => vector3(a, "angular")?,
+            _ => Vector3::zeros(),
+        };
+        guard(|| {
+            self.inner
+                .scene_mut()
+                .set_acceleration(index, linear, angular)
                 .map_err(from_scene)
         })
     }

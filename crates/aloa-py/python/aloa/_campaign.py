@@ -49,13 +49,15 @@ def _bar(stream: Any) -> Any:
 
 
 def campaign(
-    robot: Robot,
+    robot: Robot | Any,
     scenes: int = 500,
     seed: int = 0,
     schemes: Sequence[str] = ("cbf", "aloa", "man"),
-    dt: float = 0.01,
+    dt: float | None = None,
     paths: Sequence[str | Path] = ("circle", "tricuspid", "rhodonea"),
     *,
+    physics: str | None = None,
+    arm: Any = None,
     duration: float | None = None,
     spheres: tuple[int, int] = (1, 3),
     radius: tuple[float, float] = (0.02, 0.10),
@@ -73,6 +75,13 @@ def campaign(
     ``start_clearance`` to the arm's start are drawn again. ``settings`` are the controller's
     keyword settings (``d_inner``, ``alpha``, ``barrier_rate``, ...), shared by every scheme.
 
+    ``dt``: the control period (default 0.01 s; 1 ms with ``physics``).
+
+    ``physics="mujoco"`` (needs ``aloa[mujoco]``) judges the same scenes with MuJoCo, on
+    the arm's meshes and on its physics: :func:`aloa.mujoco.campaign` with ``arm`` (an
+    ``aloa.mujoco.Arm`` or a name: ``"panda"``, ``"ur5e"``, ``"iiwa14"``; ``robot`` may be
+    the arm itself, or the aloa robot of it). Its result is that function's.
+
     ``progress``: ``True`` draws a bar on stderr when it is a terminal, ``False`` draws
     nothing, a callable gets ``(done, total)`` after every run. Ctrl-C stops the campaign and
     returns what finished (``result["interrupted"]`` is then ``True``).
@@ -86,6 +95,37 @@ def campaign(
     (``robot``, ``scenes``, ``seed``, ``dt``, ``paths``, ``schemes``, ``runs_done``,
     ``interrupted``).
     """
+    if physics is not None:
+        if physics != "mujoco":
+            raise ValueError(f'physics: expected None or "mujoco", got {physics!r}')
+        from .mujoco._campaign import campaign as physics_campaign
+
+        if arm is None and not isinstance(robot, Robot):
+            robot, arm = None, robot
+        if arm is None:
+            raise ValueError(
+                'physics="mujoco": give the MuJoCo arm (arm="panda", "ur5e", "iiwa14" or an '
+                "aloa.mujoco.Arm); the robot is then arm.robot()"
+            )
+        return physics_campaign(
+            arm,
+            scenes=scenes,
+            seed=seed,
+            schemes=schemes,
+            paths=paths,
+            control_dt=1e-3 if dt is None else dt,
+            duration=duration,
+            robot=robot,
+            progress=progress,
+            spheres=spheres,
+            radius=radius,
+            clearance=clearance,
+            start_clearance=start_clearance,
+            solver=solver,
+            **settings,
+        )
+    if not isinstance(robot, Robot):
+        raise ValueError(f"robot: expected an aloa.Robot, got {robot!r}")
     if progress is True:
         callback: Any = _bar(sys.stderr)
     elif progress is False or progress is None:
@@ -99,7 +139,7 @@ def campaign(
         scenes=scenes,
         seed=seed,
         schemes=list(schemes),
-        dt=dt,
+        dt=0.01 if dt is None else dt,
         paths=list(paths),
         duration=duration,
         spheres=spheres,
@@ -114,6 +154,8 @@ def campaign(
 
 def markdown(result: dict[str, Any]) -> str:
     """The table of a :func:`campaign` result with a line saying what it ran."""
+    if result.get("physics") == "mujoco":
+        return str(result["markdown"])
     head = (
         f"{result['robot']}, {result['runs_done']} runs of {result['scenes']} scenes x "
         f"{len(result['schemes'])} schemes, paths {', '.join(result['paths'])}, "

@@ -13,6 +13,8 @@
 ``aloa campaign``
     Randomised scenes near a robot's free motion, several schemes side by side (SPEC §8):
     prints the table and saves ``campaign.md`` and ``campaign.json`` (table and every run).
+    ``--physics mujoco --robot panda|ur5e|iiwa14`` judges the same scenes with MuJoCo: the
+    arm's meshes on the kinematic runs, and the runs on MuJoCo's physics.
 
 ``aloa view``
     The interactive 3D viewer (needs ``aloa[view]``) on a scenario (``fig3``) or on a run
@@ -405,22 +407,31 @@ def simulate_command(args: argparse.Namespace) -> int:
 def campaign_command(args: argparse.Namespace) -> int:
     from . import _campaign
 
-    robot = _robot(args.robot, args.base_link, args.tip_link)
+    if args.robot is None:
+        args.robot = "panda" if args.physics == "mujoco" else "pa10"
+    if args.physics == "mujoco":
+        # The robot is a MuJoCo arm, and aloa's robot is written from its model.
+        target: Any = args.robot
+        source = ""
+    else:
+        target = _robot(args.robot, args.base_link, args.tip_link)
+        source = robot_source(args.robot)
     result = _campaign.campaign(
-        robot,
+        target,
         scenes=args.scenes,
         seed=args.seed,
         schemes=args.schemes.split(","),
         dt=args.dt,
         paths=args.paths.split(","),
         duration=args.duration,
+        physics=args.physics,
     )
     table = _campaign.markdown(result)
     print(table)
     os.makedirs(args.out, exist_ok=True)
     _forget_earlier_run(args.out)
     _atomic.write_text(os.path.join(args.out, "campaign.md"), table + "\n")
-    record = dict(result, robot_source=robot_source(args.robot))
+    record = dict(result, robot_source=source or result.get("source", ""))
     _atomic.write_text(os.path.join(args.out, "campaign.json"), json.dumps(finite_json(record)))
     _atomic.write_text(
         os.path.join(args.out, SUMMARY),
@@ -521,7 +532,12 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--out", default="out", help="output directory (default: out/)")
 
     c = sub.add_parser("campaign", help="random scenes, schemes side by side: the table")
-    c.add_argument("--robot", default="pa10", help="pa10, panda or a URDF file")
+    c.add_argument(
+        "--robot",
+        default=None,
+        help="pa10 (default), panda or a URDF file; with --physics mujoco: panda (default), "
+        "ur5e or iiwa14",
+    )
     c.add_argument("--base-link", default=None, help="URDF base link (default: the root)")
     c.add_argument("--tip-link", default=None, help="URDF tip link (default: the flange)")
     c.add_argument("--scenes", type=int, default=500, help="number of scenes (default 500)")
@@ -530,8 +546,16 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument(
         "--paths", default="circle,tricuspid,rhodonea", help="comma-separated paper paths"
     )
-    c.add_argument("--dt", type=float, default=0.01, help="control period in s (default 0.01)")
+    c.add_argument(
+        "--dt", type=float, default=None, help="control period in s (0.01; 0.001 with --physics)"
+    )
     c.add_argument("--duration", type=float, default=None, help="simulated time per run in s")
+    c.add_argument(
+        "--physics",
+        choices=("mujoco",),
+        default=None,
+        help="judge the scenes with MuJoCo: the arm's meshes and its physics (aloa[mujoco])",
+    )
     c.add_argument("--out", default="out", help="output directory (default: out/)")
 
     v = sub.add_parser("view", help="the interactive 3D viewer on a scenario or a saved run")

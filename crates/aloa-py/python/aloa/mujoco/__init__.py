@@ -29,10 +29,13 @@ Entry points: :func:`load`, :func:`from_mjcf`, :func:`from_urdf` (an :class:`Arm
 :meth:`Arm.robot` and :func:`check_kinematics` (the aloa robot and the check of its joint
 mapping against MuJoCo's kinematics); :func:`build_model`; :func:`run` (a
 :class:`PhysicsRun`); :func:`mesh_distances`, :func:`verdict`, :func:`distance_table`,
-:func:`format_table`.
+:func:`format_table`; :func:`campaign` (the safety campaign's scenes judged on the meshes
+and on MuJoCo's physics; also ``aloa.campaign(..., physics="mujoco")`` and
+``aloa campaign --physics mujoco``).
 """
 
 from ._arms import ARM_NAMES, Arm, from_mjcf, from_urdf, load
+from ._campaign import campaign
 from ._model import THIN, PhysicsModel, build_model
 from ._oracle import MeshDistances, distance_table, format_table, mesh_distances, verdict
 from ._run import DEFAULT_KD, DEFAULT_KP, RUN_STATUSES, Contact, PhysicsRun, run
@@ -50,6 +53,7 @@ __all__ = [
     "PhysicsModel",
     "PhysicsRun",
     "build_model",
+    "campaign",
     "check_kinematics",
     "distance_table",
     "format_table",

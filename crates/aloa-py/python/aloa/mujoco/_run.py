@@ -34,7 +34,7 @@ import numpy as np
 from .._aloa import AloaError, Controller, Path, Trajectory
 from ._arms import Arm, load
 from ._model import PhysicsModel, build_model
-from ._tree import check_kinematics, plain_model
+from ._tree import plain_model, require_kinematics
 
 if TYPE_CHECKING:
     import numpy.typing as npt
@@ -53,8 +53,6 @@ DEFAULT_KD = 40.0
 _SATURATION_TOL = 1e-9
 # The records of a longer run would not fit in memory (7 arrays of dof floats a tick).
 _MAX_TICKS = 20_000_000
-# The controller's robot and the MuJoCo arm must agree to this (m, and m/rad).
-_KINEMATICS_TOL = 1e-6
 
 
 @dataclass(frozen=True)
@@ -201,7 +199,9 @@ def run(
     (status ``"torque_limited"``); ``"continue"`` applies the clipped torque, as a drive
     would, and the status still says ``"torque_limited"``. ``obstacle_motion(t)`` returns
     ``{obstacle index: 4x4 pose in aloa's frame}`` for the obstacles that move (asked once
-    at ``t = 0`` for which ones do); they become mocap bodies. ``progress(done, total)`` is
+    at ``t = 0`` for which ones do); they become mocap bodies, and the controller is told
+    their velocity and acceleration each tick (central differences of ``obstacle_motion``
+    over half a control period), which the ``cbf`` scheme anticipates. ``progress(done, total)`` is
     called every 100 ticks; returning ``False`` stops the run (status ``"stopped"``).
     Ctrl-C ends it with status ``"interrupted"``; either way the ticks done are kept.
     """
@@ -231,14 +231,7 @@ def run(
     own = _own_timestep(arm)
     timestep, substeps = _timestep(own, control_dt, timestep)
     pm = build_model(arm, controller.scene, timestep, frozenset(moving))
-    worst = check_kinematics(arm, robot, samples=8, tree=pm.tree)
-    if max(worst.values()) > _KINEMATICS_TOL:
-        raise AloaError(
-            f"the controller's robot {robot.name!r} is not the MuJoCo arm {arm.name!r}: "
-            f"tip position differs by up to {worst['tip_position']:.3g} m and the Jacobian "
-            f"by {worst['jacobian']:.3g} at random configurations; build the controller "
-            "from arm.robot()"
-        )
+    require_kinematics(arm, robot, tree=pm.tree)
     m = pm.model
     d = mujoco.MjData(m)
     qa, va = pm.tree.qpos_adr, pm.tree.dof_adr
@@ -247,6 +240,8 @@ def run(
     for i, pose in moving.items():
         _set_mocap(pm, d, i, pose)
         controller.set_obstacle_pose(i, pose)
+    if moving:
+        _set_motion(controller, obstacle_motion, 0.0, control_dt, moving)
     controller.reset()
     T_inv = np.linalg.inv(pm.base_pose)
 
@@ -292,6 +287,7 @@ def run(
                         )
                     controller.set_obstacle_pose(i, pose)
                     _set_mocap(pm, d, i, pose)
+                _set_motion(controller, obstacle_motion, t, control_dt, moving)
             mujoco.mj_step1(m, d)
             _contacts(pm, d, t, T_inv, k, pen, contacts)
             q = d.qpos[qa].copy()
@@ -410,6 +406,33 @@ def _poses(motion, t: float, count: int) -> dict[int, np.ndarray]:
             raise ValueError(f"obstacle_motion: pose of obstacle {i} is not a finite 4x4 matrix")
         out[int(i)] = p
     return out
+
+
+def _set_motion(controller: Controller, motion, t: float, control_dt: float, moving) -> None:
+    """Tells the controller how the moving obstacles move at ``t`` (the ``cbf`` scheme
+    anticipates it): velocity and linear acceleration by central differences of
+    ``obstacle_motion`` over half a control period (forward at ``t = 0``)."""
+    h = 0.5 * control_dt
+    t0 = max(t - h, 0.0)
+    before, now, after = (_poses(motion, s, len(controller.scene)) for s in (t0, t, t + h))
+    for i in moving:
+        if i not in before or i not in after or i not in now:
+            continue
+        span = t + h - t0
+        linear = (after[i][:3, 3] - before[i][:3, 3]) / span
+        # The rotation from `before` to `after`, as a rotation vector over the span (world).
+        rel = after[i][:3, :3] @ before[i][:3, :3].T
+        skew = 0.5 * (rel - rel.T)
+        axis_sin = np.array([skew[2, 1], skew[0, 2], skew[1, 0]])
+        s_ = float(np.linalg.norm(axis_sin))
+        angle = math.atan2(s_, 0.5 * (np.trace(rel) - 1.0))
+        angular = axis_sin * (angle / s_ / span) if s_ > 1e-15 else np.zeros(3)
+        if t0 < t:
+            accel = (after[i][:3, 3] - 2.0 * now[i][:3, 3] + before[i][:3, 3]) / (h * h)
+        else:
+            accel = np.zeros(3)
+        controller.set_obstacle_velocity(i, linear, angular)
+        controller.set_obstacle_acceleration(i, accel)
 
 
 def _set_mocap(pm: PhysicsModel, d, i: int, pose: np.ndarray) -> None:

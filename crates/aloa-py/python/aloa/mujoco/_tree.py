@@ -379,3 +379,20 @@ def check_kinematics(
         worst_p = max(worst_p, float(np.max(np.abs(robot.tip_position(q) - p_mj))))
         worst_j = max(worst_j, float(np.max(np.abs(robot.jacobian(q) - J_mj))))
     return {"tip_position": worst_p, "jacobian": worst_j}
+
+
+# The controller's robot and the MuJoCo arm must agree to this (m, and m/rad).
+KINEMATICS_TOL = 1e-6
+
+
+def require_kinematics(arm: Arm, robot: Robot, tree: ArmTree | None = None) -> None:
+    """Raises :class:`aloa.AloaError` unless ``robot`` has the kinematics of ``arm`` (tip
+    position and Jacobian at random configurations, to :data:`KINEMATICS_TOL`)."""
+    worst = check_kinematics(arm, robot, samples=8, tree=tree)
+    if max(worst.values()) > KINEMATICS_TOL:
+        raise AloaError(
+            f"the controller's robot {robot.name!r} is not the MuJoCo arm {arm.name!r}: "
+            f"tip position differs by up to {worst['tip_position']:.3g} m and the Jacobian "
+            f"by {worst['jacobian']:.3g} at random configurations; build the controller "
+            "from arm.robot()"
+        )
