@@ -2,15 +2,18 @@
 
     pip install ".[mujoco]"
     python examples/mujoco_panda.py              # headless: prints what happened
-    python examples/mujoco_panda.py --view       # replays the run in MuJoCo's viewer
+    python examples/mujoco_panda.py --view       # replays the cbf run in MuJoCo's viewer
 
-The tip draws a 10 cm circle while a 5 cm ball slides across it. aloa's controller
-runs at 1 kHz on the measured state; its accelerations become torques by computed torque
-(MuJoCo integrates at 1 ms). The same run without obstacle rows (the paper's MAN
-baseline) shows what the sphere would have done: measured once, MAN drives the Panda's
-meshes 4.5 mm into the ball (MuJoCo's contacts, and then more torque than the drives
-have); ``aloa`` keeps every mesh clear, giving up the circle while the ball passes (the
-paper's scheme ignores the ball's speed: it keeps 30 mm on its centre-line model).
+The tip draws a 10 cm circle while a 5 cm ball slides across it at 10 cm/s. aloa's
+controller runs at 1 kHz on the measured state; its accelerations become torques by
+computed torque (MuJoCo integrates at 1 ms); the controller is told the ball's pose and
+velocity every tick. The same run under the paper's scheme (``aloa``) and without obstacle
+rows (the MAN baseline) shows what the sphere does. Measured once: ``cbf`` (the default)
+keeps every mesh clear and aloa's distance at 51 mm (d_inner = 50 mm), giving up the
+circle while the ball passes (212 mm tip error); ``aloa`` also keeps the meshes clear but,
+ignoring the ball's speed, comes to 30 mm on its centre-line model (176 mm tip error);
+MAN drives the meshes 4.5 mm into the ball (MuJoCo's contacts, and then more torque than
+the drives have).
 """
 
 from __future__ import annotations
@@ -39,7 +42,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--view", action="store_true", help="replay in MuJoCo's viewer")
     parser.add_argument("--duration", type=float, default=6.0)
-    parser.add_argument("--scheme", default="aloa", help="aloa (default), or another scheme")
+    parser.add_argument(
+        "--schemes", default="cbf,aloa,man", help="comma-separated; the first is replayed"
+    )
     args = parser.parse_args()
 
     arm = aloa.mujoco.load("panda")
@@ -51,7 +56,8 @@ def main() -> None:
     path = aloa.Path.circle(radius=0.1, duration=args.duration)
 
     runs = {}
-    for scheme in (args.scheme, "man"):
+    schemes = args.schemes.split(",")
+    for scheme in schemes:
         scene = aloa.Scene([aloa.Sphere(start, 0.05)])
         ctrl = aloa.Controller(robot, scene, scheme=scheme)
         t0 = time.perf_counter()
@@ -68,7 +74,7 @@ def main() -> None:
             f"{time.perf_counter() - t0:.1f} s wall ({arm.source})"
         )
     if args.view:
-        replay(arm, runs[args.scheme], motion)
+        replay(arm, runs[schemes[0]], motion)
 
 
 def replay(arm: aloa.mujoco.Arm, res: aloa.mujoco.PhysicsRun, motion) -> None:
