@@ -83,6 +83,7 @@ def test_cbf_away_from_the_motion_keeps_every_mesh_clear_under_physics(panda):
     r = am.campaign(panda, scenes=2, seed=1, schemes=("cbf",), clearance=(0.11, 0.11), **SHORT)
     row = r["table"]["cbf"]
     clear = [rec for rec in r["runs"] if rec["mesh_min_distance"] >= 0.01]
+    assert row["empty_scenes"] == 0
     assert row["clear_runs"] == len(clear) >= 1 and row["clear_touched"] == 0
     assert row["physics_touched"] == 0.0 and row["torque_limited"] == 0.0
     for rec in r["runs"]:
@@ -91,11 +92,21 @@ def test_cbf_away_from_the_motion_keeps_every_mesh_clear_under_physics(panda):
     assert "| cbf | 2 |" in r["markdown"]
 
 
+def test_a_scene_without_spheres_is_not_counted_clear(panda):
+    # 0.3 s of motion leaves no place 12 cm from the start: the scene stays empty.
+    r = am.campaign(panda, scenes=1, schemes=("cbf",), paths=("circle",), duration=0.3,
+                    progress=False)
+    row = r["table"]["cbf"]
+    assert r["runs"][0]["spheres"] == [] and row["empty_scenes"] == 1
+    assert row["clear_runs"] == 0 and "no sphere could be placed" in r["markdown"]
+
+
 def test_aloa_campaign_with_physics_is_the_mujoco_campaign(panda):
-    a = aloa.campaign(panda, scenes=1, schemes=("cbf",), physics="mujoco", **SHORT)
-    b = am.campaign(panda, scenes=1, schemes=("cbf",), **SHORT)
+    near = dict(schemes=("cbf",), clearance=(0.0, 0.02), start_clearance=0.0, **CUT)
+    a = aloa.campaign(panda, scenes=1, physics="mujoco", **near)
+    b = am.campaign(panda, scenes=1, **near)
     assert a["physics"] == "mujoco" and a["control_dt"] == 1e-3
-    assert a["runs"][0]["spheres"] == b["runs"][0]["spheres"]
+    assert a["runs"][0]["spheres"] and a["runs"][0]["spheres"] == b["runs"][0]["spheres"]
     assert a["runs"][0]["physics_max_error"] == pytest.approx(b["runs"][0]["physics_max_error"])
 
 

@@ -99,7 +99,8 @@ def campaign(
 
     Returns a dict: ``table`` (per scheme: ``runs``, ``kinematic_touched`` and
     ``physics_touched`` (shares of runs where a mesh touched an obstacle),
-    ``physics_penetration_worst`` (m), ``clear_runs``, ``clear_touched``,
+    ``physics_penetration_worst`` (m), ``clear_runs`` (scenes with a sphere only),
+    ``clear_touched``, ``empty_scenes``,
     ``torque_limited`` (share), ``unstable`` (count), ``max_error_ratio_median`` (physics
     over kinematic tip error), ``status_counts``), ``distances`` (aloa's distance against
     the meshes over every replayed configuration: counts, ``agreement``, offsets),
@@ -227,7 +228,8 @@ def campaign(
 def _scheme_row(records: list[dict[str, Any]], scheme: str, margin: float) -> dict[str, Any]:
     rs = [r for r in records if r["scheme"] == scheme]
     n = len(rs)
-    clear = [r for r in rs if r["mesh_min_distance"] >= margin]
+    # A scene with no sphere (the drawing found no place for one) proves nothing.
+    clear = [r for r in rs if r["spheres"] and r["mesh_min_distance"] >= margin]
     statuses: dict[str, int] = {}
     for r in rs:
         statuses[r["physics_status"]] = statuses.get(r["physics_status"], 0) + 1
@@ -238,6 +240,7 @@ def _scheme_row(records: list[dict[str, Any]], scheme: str, margin: float) -> di
 
     return {
         "runs": n,
+        "empty_scenes": sum(not r["spheres"] for r in rs),
         "kinematic_touched": share("kinematic_touched"),
         "physics_touched": share("physics_touched"),
         "physics_penetration_worst": max((r["physics_penetration"] for r in rs), default=0.0),
@@ -290,6 +293,9 @@ def markdown(result: dict[str, Any]) -> str:
     )
     if result["interrupted"]:
         head += " (interrupted: the runs that finished)"
+    empty = sum(t["empty_scenes"] for t in result["table"].values())
+    if empty:
+        head += f"; {empty} runs on scenes where no sphere could be placed"
     lines = [
         head,
         "",
