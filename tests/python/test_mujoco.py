@@ -280,6 +280,27 @@ def test_physics_run_reports_contacts_and_penetration(panda):
     assert np.linalg.norm(np.array(deepest.position) - (tip + np.array([0.0, 0.15, 0.0]))) < 0.06
 
 
+def test_verdict_man_into_a_sphere_touches_and_cbf_keeps_the_meshes_clear(panda):
+    # The sphere on the flange's way: MAN's kinematic run, replayed on the meshes, and its
+    # physics run touch it; cbf keeps its 5 cm on the centre-lines, which here keeps the
+    # flange's meshes clear (by about 1 cm), kinematically and on physics.
+    robot = panda.robot()
+    tip = robot.tip_position(robot.q0)
+    path = aloa.Path.waypoints([[0.0, 0.0, 0.0], [0.0, 0.25, 0.0]], duration=1.0)
+    scene = aloa.Scene([aloa.Sphere(tip + np.array([0.0, 0.15, 0.0]), 0.03)])
+    man = am.verdict(panda, robot, scene, path, scheme="man", physics=True)
+    traj = aloa.simulate(robot, scene, path=path, scheme="man", dt=1e-3)
+    md = am.mesh_distances(panda, robot, scene, traj.q[::10])
+    assert man["kinematic"]["mesh_min_distance"] == pytest.approx(md.mesh.min(), abs=1e-12)
+    assert man["kinematic"]["mesh_contact"] and man["physics"]["mesh_contact"]
+    assert man["physics"]["max_penetration"] > 0.0
+    cbf = am.verdict(panda, robot, scene, path, physics=True)
+    assert cbf["kinematic"]["min_distance"] > 0.0499 and cbf["physics"]["min_distance"] > 0.049
+    assert cbf["kinematic"]["mesh_min_distance"] > 0.0
+    assert not cbf["kinematic"]["mesh_contact"] and not cbf["physics"]["mesh_contact"]
+    assert cbf["physics"]["status"] == "completed"
+
+
 def test_moving_obstacle_is_a_mocap_body_the_controller_sees(panda):
     robot = panda.robot()
     tip = robot.tip_position(robot.q0)

@@ -100,7 +100,7 @@ def verdict(
     robot: Robot,
     scene: Scene,
     path: Any = "circle",
-    scheme: str = "aloa",
+    scheme: str | None = None,
     dt: float = 1e-3,
     duration: float | None = None,
     physics: bool = False,
@@ -109,7 +109,7 @@ def verdict(
 ) -> dict[str, Any]:
     """MuJoCo's verdict on one scene: the kinematic run replayed on the meshes (every
     ``every``-th step), and with ``physics=True`` the same controller run on MuJoCo
-    (control period ``dt``).
+    (control period ``dt``). ``scheme`` defaults to the controller's default (``cbf``).
 
     Returns a dict: ``kinematic`` (``min_distance`` aloa's, ``mesh_min_distance``,
     ``mesh_contact`` bool, ``closest_link``) and, with physics, ``physics`` (``status``,
