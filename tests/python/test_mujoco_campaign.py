@@ -119,8 +119,12 @@ def test_bad_physics_arguments_are_refused_by_name(panda):
         am.campaign(3.0, scenes=1)
     with pytest.raises(ValueError, match="margin"):
         am.campaign(panda, scenes=1, margin=float("nan"))
+    with pytest.raises(ValueError, match="margin"):
+        am.campaign(panda, scenes=1, margin="1 cm")
     with pytest.raises(ValueError, match="every"):
         am.campaign(panda, scenes=1, every=0)
+    with pytest.raises(ValueError, match="every"):
+        am.campaign(panda, scenes=1, every=2.5)
     with pytest.raises(ValueError, match="robot"):
         am.campaign(panda, scenes=1, robot="panda")
     with pytest.raises(ValueError, match="robot"):

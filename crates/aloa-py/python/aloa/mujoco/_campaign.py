@@ -111,12 +111,12 @@ def campaign(
     robot = arm.robot() if robot is None else robot
     if not isinstance(robot, Robot):
         raise ValueError(f"robot: expected an aloa.Robot, got {robot!r}")
+    if not isinstance(margin, (int, float)) or not np.isfinite(margin):
+        raise ValueError(f"margin: expected a finite distance in m, got {margin!r}")
     margin = float(margin)
-    if not np.isfinite(margin):
-        raise ValueError(f"margin: expected a finite distance in m, got {margin}")
+    if not isinstance(every, (int, np.integer)) or every < 1:
+        raise ValueError(f"every: expected a whole number >= 1, got {every!r}")
     every = int(every)
-    if every < 1:
-        raise ValueError(f"every: expected a whole number >= 1, got {every}")
     callback = _progress(progress)
     require_kinematics(arm, robot)
     kin = kinematic_campaign(
