@@ -163,3 +163,11 @@ def test_the_command_line_runs_the_physics_campaign(tmp_path, capsys):
     assert saved["robot_source"].startswith("urdf") or saved["robot_source"].startswith("menagerie")
     assert np.isfinite(saved["runs"][0]["physics_max_error"])
     assert (out / "campaign.md").read_text().strip() in printed
+
+
+def test_the_command_line_refuses_a_robot_mujoco_has_no_model_of(tmp_path, capsys):
+    code = cli.main(["campaign", "--physics", "mujoco", "--robot", "pa10", "--scenes", "1",
+                     "--out", str(tmp_path / "c")])
+    assert code == 2
+    assert "unknown arm 'pa10'" in capsys.readouterr().err
+    assert not (tmp_path / "c").exists()
