@@ -10,7 +10,7 @@ use aloa_core::{
 
 #[test]
 fn defaults_are_the_papers() {
-    let want: [(&str, SettingValue<'static>); 20] = [
+    let want: [(&str, SettingValue<'static>); 21] = [
         ("scheme", SettingValue::Choice("cbf")),
         ("solver", SettingValue::Choice("pc")),
         ("alpha", SettingValue::Float(1.75)),
@@ -25,6 +25,8 @@ fn defaults_are_the_papers() {
         ("polish", SettingValue::Flag(true)),
         ("on_failure", SettingValue::Choice("relax")),
         ("relax_weight", SettingValue::Float(1e6)),
+        // No step budget.
+        ("deadline_us", SettingValue::Float(f64::INFINITY)),
         ("dt", SettingValue::Float(1e-3)),
         ("barrier_rate", SettingValue::Float(10.0)),
         ("brake_fraction", SettingValue::Float(0.5)),
@@ -42,13 +44,17 @@ fn defaults_are_the_papers() {
         .filter(|s| s.keyword)
         .map(|s| s.name)
         .collect();
-    assert_eq!(keywords.len(), 18);
+    assert_eq!(keywords.len(), 19);
     assert!(!keywords.contains(&"scheme") && !keywords.contains(&"solver"));
 }
 
 /// A value of the setting's kind that differs from its default.
 fn other_value(kind: SettingKind, default: SettingValue<'static>) -> SettingValue<'static> {
     match (kind, default) {
+        // (An infinite default, "none", gets a finite value.)
+        (SettingKind::Float, SettingValue::Float(x)) if x.is_infinite() => {
+            SettingValue::Float(250.0)
+        }
         (SettingKind::Float, SettingValue::Float(x)) => SettingValue::Float(x * 0.5 + 0.003),
         (SettingKind::Count, SettingValue::Count(n)) => SettingValue::Count(n + 7),
         (SettingKind::Flag, SettingValue::Flag(b)) => SettingValue::Flag(!b),

@@ -149,10 +149,7 @@ pub fn run_campaign<'py>(
             Err(_) => p.repr()?.to_string(),
         };
         names.push(name.clone());
-        let arc: Arc<dyn aloa_core::Path> = match path.inner {
-            crate::path::CorePath::Curve(c) => Arc::new(c),
-            crate::path::CorePath::Waypoints(w) => Arc::new(w),
-        };
+        let arc: Arc<dyn aloa_core::Path> = Arc::new(path.inner);
         core_paths.push(CampaignPath { name, path: arc });
     }
     let duration = match duration {

@@ -11,10 +11,13 @@
 //!
 //! A joint outside its viable set turns a solved level's status into `limit_recovery`.
 //! There is no braking that ignores the obstacles: if even the third level is not solved
-//! (the solver's cap), the command is the corner of the bounds that pushes hardest out of
-//! the violated rows (`max_iterations`).
+//! (the solver's cap, or the step's time budget ran out: `max_iterations`, `max_time`), the
+//! command is the best candidate the first two levels found that keeps every barrier row
+//! and bound (the second level's first: it tracks as close as it got), and if there is
+//! none, the corner of the bounds that pushes hardest out of the violated rows. Out of time
+//! the levels not yet started are skipped.
 
-use super::{ControllerSettings, StepOutput, StepStatus};
+use super::{solve_within, ControllerSettings, StepOutput, StepStatus};
 use crate::error::AloaError;
 use crate::kinematics::KinematicsData;
 use crate::qp::{QpProblem, QpSolver, QpStatus};
@@ -23,6 +26,7 @@ use crate::scheme::{
     assemble_cbf, assemble_least_violation, assemble_relaxed, SchemeData, StepInput,
 };
 use nalgebra::DVector;
+use std::time::Instant;
 
 /// `ε` of the least-violation stage: the weight of `|ddq − x_ref|²` against the violation's
 /// square, small so that the violation is minimised first (to `O(ε)`).
@@ -91,15 +95,17 @@ impl CbfWorkspace {
         self.violation_solver.reset();
     }
 
-    /// One step: writes the command into `ddq` and the outcome into `out`.
+    /// One step, its solves ending by `deadline` (if any): writes the command into `ddq`
+    /// and the outcome into `out`.
     pub fn step(
         &mut self,
         input: &StepInput<'_>,
         settings: &ControllerSettings,
+        deadline: Option<Instant>,
         out: &mut StepOutput,
         ddq: &mut DVector<f64>,
     ) {
-        self.levels(input, settings, out, ddq);
+        self.levels(input, settings, deadline, out, ddq);
         self.last_ddq.copy_from(ddq);
     }
 
@@ -108,6 +114,7 @@ impl CbfWorkspace {
         &mut self,
         input: &StepInput<'_>,
         settings: &ControllerSettings,
+        deadline: Option<Instant>,
         out: &mut StepOutput,
         ddq: &mut DVector<f64>,
     ) {
@@ -139,7 +146,7 @@ impl CbfWorkspace {
         };
 
         // Level 1: tracking exact.
-        let info = self.tracked_solver.solve(&self.tracked);
+        let info = solve_within(&mut self.tracked_solver, &self.tracked, deadline);
         out.iterations = info.iterations;
         out.residual = info.residual;
         let mut last = info.status;
@@ -147,8 +154,11 @@ impl CbfWorkspace {
             out.status = level_status(StepStatus::Solved, recovering);
             return;
         }
+        // The relaxed solver's last solve was of the second level (the rows as they are).
+        let mut relaxed_keeps_rows = false;
         // Level 2: tracking relaxed, rows and bounds kept.
-        if !self.some_row_unreachable()
+        if !out_of_time(deadline, &mut last)
+            && !self.some_row_unreachable()
             && assemble_relaxed(
                 &self.tracked,
                 settings.relax_weight,
@@ -157,10 +167,11 @@ impl CbfWorkspace {
             )
             .is_ok()
         {
-            let info = self.relaxed_solver.solve(&self.relaxed);
-            out.iterations += info.iterations;
+            let info = solve_within(&mut self.relaxed_solver, &self.relaxed, deadline);
+            out.iterations = out.iterations.saturating_add(info.iterations);
             out.residual = info.residual;
             last = info.status;
+            relaxed_keeps_rows = true;
             if info.status.is_solved() && self.accept(Level::Relaxed, n, ddq) {
                 out.status = level_status(StepStatus::TrackingRelaxed, recovering);
                 return;
@@ -169,29 +180,54 @@ impl CbfWorkspace {
         // Level 3: the least violation of the rows within the bounds, then tracking with the
         // rows relaxed by that much. (Without rows there is nothing to relax: the second
         // level failed in the solver, not for want of a motion.)
-        if self.tracked.n_ineq > 0 && self.least_violation(settings, out, n, ddq) {
-            out.status = StepStatus::BarrierRelaxed;
-            return;
+        if self.tracked.n_ineq > 0 && !out_of_time(deadline, &mut last) {
+            match self.least_violation(settings, deadline, out, n, ddq) {
+                Ok(()) => {
+                    out.status = StepStatus::BarrierRelaxed;
+                    return;
+                }
+                Err(LeastViolationFailure { status, loosened }) => {
+                    last = status;
+                    relaxed_keeps_rows &= !loosened;
+                }
+            }
         }
-        // Not solved within the solver's cap (or its arithmetic broke down): the corner of
-        // the bounds that pushes hardest out of the violated rows, the reference clipped into
-        // the bounds where no row pulls.
+        // Not solved within the budget (or the arithmetic broke down).
         out.status = match last {
             QpStatus::NumericalError => StepStatus::NumericalError,
             QpStatus::MaxTime => StepStatus::MaxTime,
             _ => StepStatus::MaxIterations,
         };
+        // The best candidate within every barrier row and bound, the second level's first.
+        let relaxed = relaxed_keeps_rows
+            .then(|| self.relaxed_solver.x_within_rows())
+            .flatten();
+        if let Some((x, residual)) = relaxed.or_else(|| self.tracked_solver.x_within_rows()) {
+            if x[..n].iter().all(|v| v.is_finite()) {
+                ddq.copy_from_slice(&x[..n]);
+                out.residual = residual;
+                self.clip(ddq);
+                return;
+            }
+        }
+        // Else the corner of the bounds that pushes hardest out of the violated rows, the
+        // reference clipped into the bounds where no row pulls.
         self.push_out_of_rows(ddq);
     }
 
-    /// Level 3; `true` (and `ddq` set) if solved.
+    /// Level 3, its solves ending by `deadline`; `Ok` (and `ddq` set) if solved.
     fn least_violation(
         &mut self,
         settings: &ControllerSettings,
+        deadline: Option<Instant>,
         out: &mut StepOutput,
         n: usize,
         ddq: &mut DVector<f64>,
-    ) -> bool {
+    ) -> Result<(), LeastViolationFailure> {
+        let mut failure = LeastViolationFailure {
+            status: QpStatus::NumericalError,
+            loosened: false,
+        };
         if assemble_least_violation(
             &self.tracked,
             VIOLATION_EPSILON,
@@ -200,38 +236,47 @@ impl CbfWorkspace {
         )
         .is_err()
         {
-            return false;
+            return Err(failure);
         }
-        let info = self.violation_solver.solve(&self.violation);
-        out.iterations += info.iterations;
+        let info = solve_within(&mut self.violation_solver, &self.violation, deadline);
+        out.iterations = out.iterations.saturating_add(info.iterations);
         out.residual = info.residual;
         let t = self.violation_solver.x()[n];
         if !(info.status.is_solved() && t.is_finite()) {
-            return false;
+            if !info.status.is_solved() {
+                failure.status = info.status;
+            }
+            return Err(failure);
         }
         out.barrier_violation = t;
-        if assemble_relaxed(
-            &self.tracked,
-            settings.relax_weight,
-            &mut self.data,
-            &mut self.relaxed,
-        )
-        .is_ok()
+        if !out_of_time(deadline, &mut failure.status)
+            && assemble_relaxed(
+                &self.tracked,
+                settings.relax_weight,
+                &mut self.data,
+                &mut self.relaxed,
+            )
+            .is_ok()
         {
             // A hair more than t: the relaxed rows must stay feasible after rounding.
             let slack = t * (1.0 + 1e-9) + 1e-12;
             for k in 0..self.relaxed.n_ineq {
                 self.relaxed.b[k] += slack;
             }
-            let info = self.relaxed_solver.solve(&self.relaxed);
-            out.iterations += info.iterations;
+            failure.loosened = true;
+            let info = solve_within(&mut self.relaxed_solver, &self.relaxed, deadline);
+            out.iterations = out.iterations.saturating_add(info.iterations);
             out.residual = info.residual;
             if info.status.is_solved() && self.accept(Level::Relaxed, n, ddq) {
-                return true;
+                return Ok(());
             }
         }
         // The first stage's command meets the same relaxed rows, without tracking.
-        self.accept(Level::Violation, n, ddq)
+        if self.accept(Level::Violation, n, ddq) {
+            Ok(())
+        } else {
+            Err(failure)
+        }
     }
 
     /// Takes a level's `x[..n]` as the command if it is finite (clipped into the bounds,
@@ -302,6 +347,23 @@ impl CbfWorkspace {
             }
         }
     }
+}
+
+/// Why level 3 gave no command: the status to report, and whether the relaxed QP's rows
+/// were loosened (its solver's candidate then no longer keeps the barrier rows).
+struct LeastViolationFailure {
+    status: QpStatus,
+    loosened: bool,
+}
+
+/// `true` (and `last` set to `MaxTime`) once `deadline` has passed: a level not yet started
+/// is skipped.
+fn out_of_time(deadline: Option<Instant>, last: &mut QpStatus) -> bool {
+    let passed = deadline.is_some_and(|d| Instant::now() >= d);
+    if passed {
+        *last = QpStatus::MaxTime;
+    }
+    passed
 }
 
 /// Which level's solver a command comes from.

@@ -51,8 +51,8 @@ class ChainJoint(TypedDict):
 SchemeName = Literal["cbf", "aloa", "man"]
 SolverName = Literal["pc", "clarabel"]
 
-class Settings(TypedDict, total=False):
-    """Keyword settings of ``Controller``, ``simulate`` and ``Scenario.simulate``."""
+class RunSettings(TypedDict, total=False):
+    """Keyword settings of ``simulate`` and ``Scenario.simulate``."""
 
     alpha: float  # eq. 6 velocity gain (1.75)
     beta: float  # eq. 6 position gain (1.75)
@@ -66,12 +66,17 @@ class Settings(TypedDict, total=False):
     polish: bool  # verified active-set acceleration of eq. 19 (True)
     on_failure: Literal["relax", "brake"]  # on an unsolved QP: relax tracking, or brake ("relax")
     relax_weight: float  # weight of the tracking residual in the relaxed QP (1e6)
-    dt: float  # cbf: the control period it plans over, s (simulate sets it) (0.001)
+    deadline_us: float  # time budget of one step, us (inf: none) (inf)
     barrier_rate: float  # cbf: how fast a pair's braking margin may shrink, 1/s (10)
     brake_fraction: float  # cbf: share of the acceleration limits braking plans with (0.5)
     barrier_margin: float  # cbf: distance kept above d_inner, m (0.001)
     damping: float  # cbf: null-space damping of joint velocities, 1/s (4)
     posture: float  # cbf: null-space pull towards the home posture, 1/s^2 (4)
+
+class Settings(RunSettings, total=False):
+    """Keyword settings of ``Controller``: a run's, and its own control period."""
+
+    dt: float  # cbf: the control period it plans over, s (simulate sets it) (0.001)
 # --- end of the generated block ---
 
 class SettingInfo(TypedDict):
@@ -426,6 +431,7 @@ def solve_qp(
     tol: float | None = None,
     max_iter: int | None = None,
     polish: bool | None = None,
+    deadline_us: float | None = None,
 ) -> QpResult:
     """min 1/2 x'Qx + p'x  s.t.  J x = d,  A x <= b,  lower <= x <= upper."""
 
@@ -442,6 +448,7 @@ class QpSolver:
         tol: float | None = None,
         max_iter: int | None = None,
         polish: bool | None = None,
+        deadline_us: float | None = None,
     ) -> Self: ...
     def solve(
         self,
@@ -472,9 +479,15 @@ class Path:
 
     @staticmethod
     def circle(
-        radius: float | None = None, tilt: float | None = None, duration: float | None = None
+        radius: float | None = None,
+        tilt: float | None = None,
+        duration: float | None = None,
+        *,
+        center: npt.ArrayLike | None = None,
+        normal: npt.ArrayLike | None = None,
     ) -> Path:
-        """Radius 0.2 m, tilt pi/6, duration 10 s unless given (SPEC §5)."""
+        """Radius 0.2 m, tilt pi/6, duration 10 s unless given (SPEC §5); with ``center``
+        (offset from the start) and/or ``normal``, the circle about that centre in that plane."""
     @staticmethod
     def tricuspid(
         a: float | None = None, tilt: float | None = None, duration: float | None = None
@@ -489,11 +502,33 @@ class Path:
     ) -> Path:
         """Size a = 0.06 m, k = 2, tilt pi/6, duration 10 s unless given (SPEC §5)."""
     @staticmethod
-    def waypoints(points: npt.ArrayLike, duration: float) -> Path: ...
+    def waypoints(
+        points: npt.ArrayLike, duration: float, orientations: npt.ArrayLike | None = None
+    ) -> Path:
+        """C2 spline through (k, 3) offsets; (k, 3, 3) orientations reached at each point."""
+    @staticmethod
+    def moves(
+        points: npt.ArrayLike, durations: npt.ArrayLike, orientations: npt.ArrayLike | None = None
+    ) -> Path:
+        """Straight moves through (k, 3) offsets, one duration each, at rest at every point."""
+    @staticmethod
+    def line(to: npt.ArrayLike, duration: float, orientation: npt.ArrayLike | None = None) -> Path:
+        """One straight move to the offset ``to``, at rest at both ends."""
+    @staticmethod
+    def hold(duration: float, orientation: npt.ArrayLike | None = None) -> Path:
+        """Hold the start point (turning to ``orientation`` if given)."""
     @staticmethod
     def named(name: Literal["circle", "tricuspid", "rhodonea"]) -> Path: ...
+    def with_orientation(self, rotation: npt.ArrayLike) -> Path:
+        """The same positions with one constant (3, 3) orientation, world frame."""
+    def with_orientations(self, times: npt.ArrayLike, rotations: npt.ArrayLike) -> Path:
+        """The same positions, slerped from the start orientation through (k, 3, 3) keys."""
     @property
-    def kind(self) -> Literal["circle", "tricuspid", "rhodonea", "waypoints"]: ...
+    def orientation_kind(self) -> Literal["hold", "constant", "keys"]: ...
+    def orientation(self, t: float, start: npt.ArrayLike | None = None) -> tuple[_F, _F, _F]:
+        """(R (3, 3), omega (3,), domega (3,)) at time t for a tip starting at ``start``."""
+    @property
+    def kind(self) -> Literal["circle", "tricuspid", "rhodonea", "waypoints", "moves"]: ...
     @property
     def duration(self) -> float: ...
     def evaluate(self, t: float, start: npt.ArrayLike) -> tuple[_F, _F, _F]:
@@ -592,7 +627,7 @@ def simulate(
     solver: SolverName | None = None,
     progress: Callable[[int, int], object] | None = None,
     obstacle_trajectories: dict[int, ObstacleTrajectory] | None = None,
-    **settings: Unpack[Settings],
+    **settings: Unpack[RunSettings],
 ) -> Trajectory: ...
 
 @final
@@ -653,7 +688,7 @@ class Scenario:
         duration: float | None = None,
         solver: SolverName | None = None,
         progress: Callable[[int, int], object] | None = None,
-        **settings: Unpack[Settings],
+        **settings: Unpack[RunSettings],
     ) -> Trajectory: ...
 
 def scenario(name: str) -> Scenario: ...
