@@ -467,6 +467,20 @@ def test_trajectory_from_records_round_trips_a_simulated_run():
         aloa.Trajectory.from_records(ctrl, path, -1.0, traj.t, traj.q, traj.dq, traj.ddq,
                                      traj.tip, traj.reference, traj.error, traj.min_distance,
                                      traj.status)
+    # A step whose QP failed has no residual (NaN, as simulate records it): kept as such;
+    # a NaN in a measured state is refused.
+    residual = traj.residual.copy()
+    residual[3] = np.nan
+    kept = aloa.Trajectory.from_records(
+        ctrl, path, traj.dt, traj.t, traj.q, traj.dq, traj.ddq, traj.tip, traj.reference,
+        traj.error, traj.min_distance, traj.status, residual=residual,
+    )
+    assert np.isnan(kept.residual[3]) and np.array_equal(kept.residual[4:], traj.residual[4:])
+    q = traj.q.copy()
+    q[2, 1] = np.nan
+    with pytest.raises(ValueError, match="q"):
+        aloa.Trajectory.from_records(ctrl, path, traj.dt, traj.t, q, traj.dq, traj.ddq, traj.tip,
+                                     traj.reference, traj.error, traj.min_distance, traj.status)
 
 
 def test_distance_table_counts_add_up(panda):

@@ -18,6 +18,8 @@ pub enum Finite {
     Required,
     /// ±inf allowed (absent bounds), NaN not.
     AllowInf,
+    /// Anything, NaN too: a record that may say "not measured" (a failed step's residual).
+    AllowNan,
 }
 
 /// A shape written the way numpy prints it: `(8,)`, `(3, 8)`.
@@ -93,6 +95,7 @@ fn check_finite(values: &[f64], name: &str, finite: Finite) -> PyResult<()> {
     let bad = values.iter().position(|x| match finite {
         Finite::Required => !x.is_finite(),
         Finite::AllowInf => x.is_nan(),
+        Finite::AllowNan => false,
     });
     finite_error(bad, name, finite)
 }
@@ -100,7 +103,7 @@ fn check_finite(values: &[f64], name: &str, finite: Finite) -> PyResult<()> {
 /// The error for the first bad value (flat index `bad`), if any.
 fn finite_error(bad: Option<usize>, name: &str, finite: Finite) -> PyResult<()> {
     match (bad, finite) {
-        (None, _) => Ok(()),
+        (None, _) | (Some(_), Finite::AllowNan) => Ok(()),
         (Some(i), Finite::Required) => Err(value_error(
             name,
             format!("values must be finite (NaN or inf at flat index {i})"),

@@ -329,7 +329,8 @@ impl PyTrajectory {
     /// recorded by `simulate`. The robot, scene and settings are the controller's.
     ///
     /// `q`, `dq`, `ddq` are `(N, dof)`; `tip`, `reference` `(N, 3)`; `t`, `error`,
-    /// `min_distance` (inf allowed: no obstacle), `residual` `(N,)`; `status` N step-status
+    /// `min_distance` (inf allowed: no obstacle), `residual` `(N,)` (NaN allowed: a step
+    /// whose QP failed); `status` N step-status
     /// names; `iterations`, `active_pairs` N counts (zeros when not given).
     #[staticmethod]
     #[allow(clippy::too_many_arguments)]
@@ -405,7 +406,8 @@ impl PyTrajectory {
                 .collect::<PyResult<_>>()?,
             iterations: counts(iterations, "iterations")?,
             residual: match residual {
-                Some(r) if !r.is_none() => records(r, "residual", n, 1, Finite::AllowInf)?,
+                // A step whose QP failed has no residual (NaN), as in `simulate`'s records.
+                Some(r) if !r.is_none() => records(r, "residual", n, 1, Finite::AllowNan)?,
                 _ => vec![0.0; n],
             },
             active_pairs: counts(active_pairs, "active_pairs")?,
