@@ -29,6 +29,7 @@
 //! | [`scenario`](mod@scenario) | the paper's eight scenarios |
 //! | [`campaign`] | randomised scenes near the free motion, schemes side by side, and their table |
 //! | [`error`] | set-up errors |
+//! | [`memory`] | allocations sized by user input, checked (an error, never an abort) |
 //!
 //! ```
 //! use aloa_core::{scenario, simulate, Controller, Robot, SimOptions};
@@ -46,6 +47,7 @@ pub mod controller;
 pub mod distance;
 pub mod error;
 pub mod kinematics;
+pub mod memory;
 pub mod path;
 pub mod placement;
 pub mod qp;
@@ -77,4 +79,4 @@ pub use qp::{
 pub use robot::{LimitsUpdate, LinkGeometry, Robot, UrdfOptions};
 pub use scenario::{scenario, PaperObstacle, PaperPath, Scenario, SCENARIOS};
 pub use scheme::{Scheme, SchemeSettings};
-pub use sim::{integrate, simulate, SimOptions, Summary, Trajectory};
+pub use sim::{integrate, simulate, SimOptions, Simulation, StepRecord, Summary, Trajectory};

@@ -224,7 +224,7 @@ impl PyQpSolver {
         let inner = QpSolver::new(kind, n, m_eq, max_ineq, settings).map_err(from_qp)?;
         Ok(Self {
             inner,
-            problem: QpProblem::new(n, m_eq, max_ineq),
+            problem: QpProblem::try_new(n, m_eq, max_ineq).map_err(from_qp)?,
         })
     }
 

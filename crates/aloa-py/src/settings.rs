@@ -3,6 +3,7 @@
 //! module only converts Python values to the table's kinds and back. `aloa.SETTINGS`
 //! exposes the table (name, type, default, doc), from which the stub's `Settings` follows.
 
+use crate::convert::is_bool;
 use crate::errors::{from_core, from_qp, internal, value_error};
 use aloa_core::qp::{QpSettings, QpSolverKind};
 use aloa_core::{setting, ControllerSettings, Setting, SettingKind, SettingValue, SETTINGS};
@@ -23,6 +24,14 @@ fn apply(s: &mut ControllerSettings, entry: &Setting, v: &Bound<'_, PyAny>) -> P
         value_error(entry.name, format!("expected {what}, got {repr}"))
     };
     let text: String;
+    // A bool would pass as 1 or 0.0: it is never the number meant.
+    if is_bool(v) && !matches!(entry.kind, SettingKind::Flag) {
+        return Err(bad(match entry.kind {
+            SettingKind::Count => "an integer >= 1".into(),
+            SettingKind::Choice(names) => format!("one of {names:?}"),
+            _ => "a number".into(),
+        }));
+    }
     let value = match entry.kind {
         SettingKind::Float => SettingValue::Float(v.extract().map_err(|_| bad("a number".into()))?),
         SettingKind::Count => {

@@ -93,6 +93,9 @@ impl Controller {
         settings: ControllerSettings,
     ) -> Result<Self, AloaError> {
         settings.validate()?;
+        if settings.scheme != Scheme::Man {
+            settings.coefficients.validate_for(robot)?;
+        }
         let n = robot.dof();
         links.check(robot.n_bodies())?;
         let max_rows = links.len() * scene.len();
@@ -106,14 +109,14 @@ impl Controller {
             robot: robot.clone(),
             scene: scene.clone(),
             kin: KinematicsData::new(robot),
-            distances: DistanceData::new(links.len(), scene),
+            distances: DistanceData::try_new(links.len(), scene)?,
             placed: links.shapes().to_vec(),
             links,
             settings,
             scheme: SchemeData::new(n),
-            qp: QpProblem::new(n, 3, max_rows),
+            qp: QpProblem::try_new(n, 3, max_rows)?,
             solver,
-            relaxed: QpProblem::new(n + 3, 3, max_rows),
+            relaxed: QpProblem::try_new(n + 3, 3, max_rows)?,
             relaxed_solver,
             ddq: DVector::zeros(n),
             cbf,
@@ -385,6 +388,11 @@ impl Controller {
             }
         }
         self.brake(dq);
+        if !out.residual.is_finite() {
+            // The solver stopped before it had an iterate (crossed bounds, a non-finite
+            // problem): report how far the command sent is from the step's constraints.
+            out.residual = self.qp.constraint_violation(self.ddq.as_slice());
+        }
     }
 
     /// The relaxed QP of [`Fallback::RelaxTracking`]

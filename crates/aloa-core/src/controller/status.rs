@@ -101,7 +101,12 @@ pub struct StepOutput {
     pub status: StepStatus,
     /// Solver iterations (0 for MAN).
     pub iterations: u32,
-    /// The solver's final KKT residual `|e(y)|` (0 for MAN).
+    /// The solver's final KKT residual `|e(y)|` (0 for MAN and invalid input). When the
+    /// step brakes after a solver that had no iterate to measure (crossed bounds, a
+    /// non-finite problem), the largest violation of the step's QP constraints by the
+    /// braking command instead
+    /// ([`QpProblem::constraint_violation`](crate::qp::QpProblem::constraint_violation));
+    /// never NaN.
     pub residual: f64,
     /// Number of obstacle rows in the QP (ALOA: pairs closer than `d_outer`; `cbf`: barrier
     /// rows that can bind).

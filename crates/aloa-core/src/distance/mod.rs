@@ -23,7 +23,7 @@
 //! | [`contact_capsule_point`], [`contact_capsule_ball`], [`contact_capsule_segment`], [`contact_capsule_capsule`], [`contact_capsule_polyline`] | closed-form capsule queries |
 //! | [`contact_capsule_cuboid`] | capsule against a box (GJK; separating axes when penetrating) |
 //! | [`Obstacle::contact`] on a [`LinkPolytope`] | box / hull link against any obstacle (GJK; separating axes when penetrating) |
-//! | [`closest_points_segment_point`], [`closest_points_segment_segment`], [`distance_segment_point`], [`distance_segment_segment`] | the underlying closed forms |
+//! | [`closest_points_segment_point`], [`closest_points_segment_segment`], [`distance_segment_point`], [`distance_segment_segment`], [`closest_point_triangle_point`], [`closest_points_segment_triangle`] | the underlying closed forms |
 //!
 //! Names follow parry: `distance_*` returns the distance alone, `contact_*` the signed
 //! distance with both witnesses and the normal ([`Proximity`]), `closest_points_*` the
@@ -35,6 +35,8 @@
 //!   radius, `C` lies on its surface: `C = axis point - radius · normal`.
 //! * `C - O = distance · normal` always; `normal` is the way out, so a constraint row built
 //!   on `normal` keeps its sign through contact.
+//! * Geometry lives within `±`[`MAX_COORDINATE`] (1e6 m): there f64 keeps distances exact
+//!   to well below a micrometre. Larger obstacles are refused, not answered wrongly.
 //! * Degenerate configurations (zero-length links, an obstacle point on the axis, crossing
 //!   or parallel segments) give finite, deterministic results, documented on
 //!   [`closest_points_segment_segment`] and [`Proximity`]; never NaN.
@@ -63,6 +65,7 @@ mod proximity;
 mod scene;
 mod segment_point;
 mod segment_segment;
+mod segment_triangle;
 mod trajectory;
 
 pub use capsule_convex::contact_capsule_cuboid;
@@ -76,11 +79,12 @@ pub use feature::{contact_features, ContactFeatures};
 pub use link::{Capsule, LinkShape};
 pub use link_polytope::{ConvexModel, LinkPolytope, MAX_HULL_VERTICES};
 pub use motion::ObstacleMotion;
-pub use obstacle::{Obstacle, ObstacleShape};
+pub use obstacle::{Obstacle, ObstacleShape, MAX_COORDINATE};
 pub use proximity::Proximity;
 pub use scene::{Scene, PAPER_POINT, PAPER_WINDOW_VERTICES};
 pub use segment_point::{closest_points_segment_point, distance_segment_point};
 pub use segment_segment::{
     closest_points_segment_segment, distance_segment_segment, SegmentSegmentClosest,
 };
+pub use segment_triangle::{closest_point_triangle_point, closest_points_segment_triangle};
 pub use trajectory::ObstacleTrajectory;
