@@ -280,6 +280,27 @@ def test_physics_run_reports_contacts_and_penetration(panda):
     assert np.linalg.norm(np.array(deepest.position) - (tip + np.array([0.0, 0.15, 0.0]))) < 0.06
 
 
+def test_verdict_man_into_a_sphere_touches_and_cbf_keeps_the_meshes_clear(panda):
+    # The sphere on the flange's way: MAN's kinematic run, replayed on the meshes, and its
+    # physics run touch it; cbf keeps its 5 cm on the centre-lines, which here keeps the
+    # flange's meshes clear (by about 1 cm), kinematically and on physics.
+    robot = panda.robot()
+    tip = robot.tip_position(robot.q0)
+    path = aloa.Path.waypoints([[0.0, 0.0, 0.0], [0.0, 0.25, 0.0]], duration=1.0)
+    scene = aloa.Scene([aloa.Sphere(tip + np.array([0.0, 0.15, 0.0]), 0.03)])
+    man = am.verdict(panda, robot, scene, path, scheme="man", physics=True)
+    traj = aloa.simulate(robot, scene, path=path, scheme="man", dt=1e-3)
+    md = am.mesh_distances(panda, robot, scene, traj.q[::10])
+    assert man["kinematic"]["mesh_min_distance"] == pytest.approx(md.mesh.min(), abs=1e-12)
+    assert man["kinematic"]["mesh_contact"] and man["physics"]["mesh_contact"]
+    assert man["physics"]["max_penetration"] > 0.0
+    cbf = am.verdict(panda, robot, scene, path, physics=True)
+    assert cbf["kinematic"]["min_distance"] > 0.0499 and cbf["physics"]["min_distance"] > 0.049
+    assert cbf["kinematic"]["mesh_min_distance"] > 0.0
+    assert not cbf["kinematic"]["mesh_contact"] and not cbf["physics"]["mesh_contact"]
+    assert cbf["physics"]["status"] == "completed"
+
+
 def test_moving_obstacle_is_a_mocap_body_the_controller_sees(panda):
     robot = panda.robot()
     tip = robot.tip_position(robot.q0)
@@ -298,8 +319,37 @@ def test_moving_obstacle_is_a_mocap_body_the_controller_sees(panda):
     np.testing.assert_allclose(ctrl.scene.obstacles[0].pose[:3, 3], motion(0.5)[0][:3, 3])
     d = res.trajectory.min_distance
     assert d[-1] < d[0]  # the sphere came closer
+    # ... and was told how it moves (cbf anticipates it): the line's own velocity.
+    linear, angular = ctrl.scene.obstacles[0].velocity
+    np.testing.assert_allclose(linear, [0.0, -0.2, 0.0], atol=1e-9)
+    np.testing.assert_allclose(angular, np.zeros(3), atol=1e-9)
     with pytest.raises(IndexError):
         am.run(panda, ctrl, duration=0.01, obstacle_motion=lambda t: {3: np.eye(4)})
+
+
+def test_a_turning_accelerating_obstacle_tells_the_controller_its_motion(panda):
+    # A box turning about z at w rad/s and accelerating along x at a m/s^2: the
+    # controller's scene holds the closed-form velocity and acceleration at the end.
+    robot = panda.robot()
+    c0 = robot.tip_position(robot.q0) + np.array([0.0, 0.5, 0.0])
+    w, acc, duration = 0.7, 0.3, 0.2
+
+    def motion(t):
+        pose = np.eye(4)
+        c, s = math.cos(w * t), math.sin(w * t)
+        pose[:3, :3] = [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]
+        pose[:3, 3] = c0 + np.array([0.5 * acc * t * t, 0.0, 0.0])
+        return {0: pose}
+
+    ctrl = aloa.Controller(robot, aloa.Scene([aloa.Box(c0, [0.05, 0.05, 0.05])]))
+    res = am.run(panda, ctrl, aloa.Path.circle(radius=0.02, duration=duration),
+                 obstacle_motion=motion)
+    assert res.status == "completed"
+    o = ctrl.scene.obstacles[0]
+    linear, angular = o.velocity
+    np.testing.assert_allclose(linear, [acc * duration, 0.0, 0.0], atol=1e-7)
+    np.testing.assert_allclose(angular, [0.0, 0.0, w], atol=1e-7)
+    np.testing.assert_allclose(o.acceleration[0], [acc, 0.0, 0.0], atol=1e-5)
 
 
 def test_progress_can_stop_a_run_and_keeps_what_was_done(panda):
@@ -417,6 +467,20 @@ def test_trajectory_from_records_round_trips_a_simulated_run():
         aloa.Trajectory.from_records(ctrl, path, -1.0, traj.t, traj.q, traj.dq, traj.ddq,
                                      traj.tip, traj.reference, traj.error, traj.min_distance,
                                      traj.status)
+    # A step whose QP failed has no residual (NaN, as simulate records it): kept as such;
+    # a NaN in a measured state is refused.
+    residual = traj.residual.copy()
+    residual[3] = np.nan
+    kept = aloa.Trajectory.from_records(
+        ctrl, path, traj.dt, traj.t, traj.q, traj.dq, traj.ddq, traj.tip, traj.reference,
+        traj.error, traj.min_distance, traj.status, residual=residual,
+    )
+    assert np.isnan(kept.residual[3]) and np.array_equal(kept.residual[4:], traj.residual[4:])
+    q = traj.q.copy()
+    q[2, 1] = np.nan
+    with pytest.raises(ValueError, match="q"):
+        aloa.Trajectory.from_records(ctrl, path, traj.dt, traj.t, q, traj.dq, traj.ddq, traj.tip,
+                                     traj.reference, traj.error, traj.min_distance, traj.status)
 
 
 def test_distance_table_counts_add_up(panda):
