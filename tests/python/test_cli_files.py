@@ -112,17 +112,17 @@ def _simulate(out, path: str, capsys=None) -> None:
 def test_simulate_over_an_earlier_run_replaces_its_files(tmp_path):
     (tmp_path / "notes.txt").write_text("mine")  # not aloa's: stays
     _simulate(tmp_path, "circle")
-    assert {"aloa_circle_window.csv", "aloa_circle_window.png"} <= set(os.listdir(tmp_path))
+    assert {"cbf_circle_window.csv", "cbf_circle_window.png"} <= set(os.listdir(tmp_path))
     _simulate(tmp_path, "rhodonea")
     files = set(os.listdir(tmp_path))
     assert files == {
-        "aloa_rhodonea_window.csv",
-        "aloa_rhodonea_window.png",
+        "cbf_rhodonea_window.csv",
+        "cbf_rhodonea_window.png",
         "summary.json",
         "notes.txt",
     }
     record = json.loads((tmp_path / "summary.json").read_text())
-    assert record["path"] == "rhodonea" and record["csv"] == "aloa_rhodonea_window.csv"
+    assert record["path"] == "rhodonea" and record["csv"] == "cbf_rhodonea_window.csv"
     assert set(record["files"]) == files - {"notes.txt"}
 
 

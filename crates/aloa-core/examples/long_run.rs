@@ -11,8 +11,10 @@
 //! Prints per simulated minute the largest tip error, the smallest link–obstacle distance,
 //! the step statuses, the largest solver iteration count and the commands outside
 //! `[ddq_min, ddq_max]`; at the end the number of non-finite values seen (state, command,
-//! tip error), how far the joint configuration at the start of a lap has moved from the
-//! first lap's, and the resident memory (VmRSS) at the start and the end. Memory is flat by
+//! tip error), the largest excess over a q or dq limit (negative: how close the joints came
+//! to one), the smallest distance of the whole run, how far the joint configuration at the
+//! start of a lap has moved from the first lap's, and the resident memory (VmRSS) at the
+//! start and the end. Memory is flat by
 //! construction: the loop keeps only the current state and per-minute counters, and `step`
 //! allocates nothing; the RSS numbers show it.
 //!
@@ -98,6 +100,10 @@ fn main() {
     let mut lap_drift: f64 = 0.0;
     let mut minute_errors = Vec::with_capacity(minutes);
     let mut ddq_outside_total = 0usize;
+    // Largest excess over a q or dq limit (≤ 0: the closest any joint came to one), and the
+    // smallest link–obstacle distance of the whole run.
+    let (mut q_excess, mut dq_excess, mut min_d_total) =
+        (f64::NEG_INFINITY, f64::NEG_INFINITY, f64::INFINITY);
     let steps_per_lap = (lap / DT).round() as u64;
     let mut k: u64 = 0;
     for minute in 1..=minutes {
@@ -151,6 +157,12 @@ fn main() {
                 }
             }
             integrate(&mut q, &mut dq, ddq, DT);
+            for i in 0..n {
+                q_excess = q_excess.max(q[i] - lim.q_max[i]).max(lim.q_min[i] - q[i]);
+                dq_excess = dq_excess
+                    .max(dq[i] - lim.dq_max[i])
+                    .max(lim.dq_min[i] - dq[i]);
+            }
             k += 1;
         }
         for (t, c) in totals.iter_mut().zip(counts) {
@@ -158,6 +170,7 @@ fn main() {
         }
         ddq_outside_total += ddq_outside;
         minute_errors.push(max_err);
+        min_d_total = min_d_total.min(min_d);
         let other: usize = counts[2..].iter().sum();
         println!(
             "{minute:>6} | {max_err:.6e} | {min_d:.6} | {}/{}/{other} | {max_iter} | {ddq_outside} | {}",
@@ -176,6 +189,11 @@ fn main() {
     );
     println!("non-finite values (q, dq, ddq, tip error): {non_finite}");
     println!("commands outside [ddq_min, ddq_max]: {ddq_outside_total}");
+    println!(
+        "largest excess over a limit (negative: the closest to one): q {q_excess:.3e}, \
+         dq {dq_excess:.3e} (rad, rad/s)"
+    );
+    println!("smallest link–obstacle distance: {min_d_total:.6} m");
     let statuses: Vec<String> = StepStatus::ALL
         .iter()
         .zip(totals)

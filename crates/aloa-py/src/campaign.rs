@@ -2,11 +2,11 @@
 //! and returns its table and per-run records as plain Python data. The package's
 //! `aloa.campaign` adds the progress bar.
 
-use crate::settings::settings_from;
 use crate::convert::scalar;
 use crate::errors::{catch, from_core, guard, internal, value_error};
 use crate::path::PyPath;
 use crate::robot::PyRobot;
+use crate::settings::settings_from;
 use aloa_core::campaign::scenes::sphere_list;
 use aloa_core::campaign::{CampaignPath, CampaignSpec, RunOutcome, SceneSpec, SchemeStats};
 use aloa_core::{Campaign, ControllerSettings, LinkGeometry, StepStatus};

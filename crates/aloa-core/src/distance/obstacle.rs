@@ -15,8 +15,8 @@ use super::convert::{
 };
 use super::error::SceneError;
 use super::link::{Capsule, LinkShape};
-use super::motion::ObstacleMotion;
 use super::link_polytope::{LinkPolytope, PointCloud, PolytopeKind};
+use super::motion::ObstacleMotion;
 use super::polytope_polytope::{contact_polytope_polytope, swapped, PlacedPolytope};
 use super::proximity::Proximity;
 

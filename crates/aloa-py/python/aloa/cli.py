@@ -514,7 +514,12 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--tip-link", default=None, help="URDF tip link (default: the deepest leaf)")
     s.add_argument("--obstacle", choices=("window", "point"), default="window")
     s.add_argument("--path", choices=paths.NAMES, default="circle")
-    s.add_argument("--scheme", choices=("aloa", "man"), default="aloa")
+    s.add_argument(
+        "--scheme",
+        choices=("cbf", "aloa", "man"),
+        default="cbf",
+        help="cbf (the default: SPEC 8), the paper's aloa, or its man baseline",
+    )
     s.add_argument("--solver", choices=("pc", "clarabel"), default="pc")
     s.add_argument("--dt", type=float, default=0.01, help="control period in s (default 0.01)")
     s.add_argument("--duration", type=float, default=None, help="simulated time in s")
