@@ -98,6 +98,9 @@ fn a_run_records_its_settings_and_its_summary_uses_them() {
         ..SimOptions::default()
     };
     let traj = simulate(&mut ctrl, &sc.path.curve(), &options, None).unwrap();
+    // The run records the settings it ran with: the controller's, with the control period
+    // `simulate` gave it (the `cbf` scheme plans over it).
+    settings.dt = options.dt;
     assert_eq!(traj.settings, settings);
     assert_eq!(&traj.limits, robot.limits());
     let own = traj.summary();
