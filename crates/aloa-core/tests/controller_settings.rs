@@ -1,6 +1,6 @@
 //! The settings table: every entry reads and writes its own field of `ControllerSettings`
-//! and nothing else, its defaults are SPEC §1's, its choices are exactly the enums' names,
-//! and a value of the wrong kind is refused by name.
+//! and nothing else, its defaults are SPEC §1's (and the `cbf` scheme's documented ones), its
+//! choices are exactly the enums' names, and a value of the wrong kind is refused by name.
 
 use aloa_core::qp::QpSolverKind;
 use aloa_core::{
@@ -8,9 +8,10 @@ use aloa_core::{
 };
 
 #[test]
-fn defaults_are_the_papers() {
-    let want: [(&str, SettingValue<'static>); 14] = [
-        ("scheme", SettingValue::Choice("aloa")),
+fn defaults_are_the_papers_and_cbfs() {
+    let want: [(&str, SettingValue<'static>); 20] = [
+        // The default scheme is cbf; the paper's scenarios ask for theirs explicitly.
+        ("scheme", SettingValue::Choice("cbf")),
         ("solver", SettingValue::Choice("pc")),
         ("alpha", SettingValue::Float(1.75)),
         ("beta", SettingValue::Float(1.75)),
@@ -24,6 +25,13 @@ fn defaults_are_the_papers() {
         ("polish", SettingValue::Flag(true)),
         ("on_failure", SettingValue::Choice("relax")),
         ("relax_weight", SettingValue::Float(1e6)),
+        // The cbf scheme's (CbfSettings' documentation; dt: simulate sets the run's).
+        ("dt", SettingValue::Float(1e-3)),
+        ("barrier_rate", SettingValue::Float(10.0)),
+        ("brake_fraction", SettingValue::Float(0.5)),
+        ("barrier_margin", SettingValue::Float(0.001)),
+        ("damping", SettingValue::Float(4.0)),
+        ("posture", SettingValue::Float(4.0)),
     ];
     let got: Vec<_> = SETTINGS
         .iter()
@@ -35,7 +43,7 @@ fn defaults_are_the_papers() {
         .filter(|s| s.keyword)
         .map(|s| s.name)
         .collect();
-    assert_eq!(keywords.len(), 12);
+    assert_eq!(keywords.len(), 18);
     assert!(!keywords.contains(&"scheme") && !keywords.contains(&"solver"));
 }
 
@@ -99,7 +107,12 @@ fn choices_are_exactly_the_enums_names() {
         SettingKind::Choice(names) => names.to_vec(),
         k => panic!("{name} is {k:?}"),
     };
-    assert_eq!(names("scheme"), Scheme::ALL.map(Scheme::as_str).to_vec());
+    // The table lists the default scheme first; the enum keeps its own order.
+    let mut schemes = names("scheme");
+    let mut all = Scheme::ALL.map(Scheme::as_str).to_vec();
+    schemes.sort_unstable();
+    all.sort_unstable();
+    assert_eq!(schemes, all);
     assert_eq!(
         names("on_failure"),
         Fallback::ALL.map(Fallback::as_str).to_vec()
