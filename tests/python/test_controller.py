@@ -79,7 +79,7 @@ def test_eq13_bounds_past_the_limits_match_the_independent_reference(pa10):
 
 def test_aloa_mid_run_step_solves_its_qp(pa10, window):
     q, dq, (r, dr, ddr) = mid_run_state(pa10, window)
-    ctrl = aloa.Controller(pa10, window)
+    ctrl = aloa.Controller(pa10, window, scheme="aloa")  # eq. 6 at the state (cbf: mid-period)
     out = ctrl.step(q, dq, r, dr, ddr)
     qp = ctrl.last_qp()
     assert out.status == "solved" and qp["A"].shape == (out.active_pairs, 8)
@@ -125,9 +125,11 @@ def test_clarabel_controller_honours_tol_and_max_iter(pa10, window):
 
 
 def test_settings_are_applied_and_reported(pa10, window):
+    assert aloa.Controller(pa10, window).settings["scheme"] == "cbf"  # the default
     ctrl = aloa.Controller(
         pa10,
         window,
+        scheme="aloa",  # eq. 6 at the state, as checked below (cbf: at mid-period)
         alpha=2.0,
         beta=3.0,
         kp=20,
@@ -143,7 +145,7 @@ def test_settings_are_applied_and_reported(pa10, window):
     assert (s["alpha"], s["beta"], s["kp"], s["kv"]) == (2.0, 3.0, 20.0, 30.0)
     assert (s["margin"], s["d_inner"], s["d_outer"]) == (0.05, 0.04, 0.2)
     assert (s["tol"], s["max_iter"], s["on_failure"]) == (1e-8, 500, "brake")
-    assert (s["scheme"], s["solver"]) == ("cbf", "pc")  # the defaults
+    assert (s["scheme"], s["solver"]) == ("aloa", "pc")  # the solver: the default
     r, dr, ddr = paper_reference(pa10)
     ctrl.step(pa10.q0, np.zeros(8), r, dr, ddr)
     np.testing.assert_allclose(ctrl.last_qp()["d"], ddr - 3.0 * (pa10.tip_position(pa10.q0) - r))

@@ -20,6 +20,9 @@ STUB = pathlib.Path(__file__).resolve().parents[2] / "crates/aloa-py/python/aloa
 BEGIN = "# --- generated from aloa.SETTINGS (python tests/python/test_stub.py --write) ---\n"
 END = "# --- end of the generated block ---\n"
 TYPES = {"float": "float", "int": "int", "bool": "bool"}
+# Settings that `simulate` and `Scenario.simulate` take as their own parameters (the cbf
+# scheme plans over the run's control period), so their `**settings` leave them out.
+RUN_PARAMETERS = ("dt",)
 
 
 def literal(names: list[str]) -> str:
@@ -47,16 +50,25 @@ def settings_block(table: list[dict]) -> str:
         f"SolverName = {literal(by_name['solver']['choices'])}\n",
         "\n",
         "class Settings(TypedDict, total=False):\n",
-        '    """Keyword settings of ``Controller``, ``simulate`` and ``Scenario.simulate``."""\n',
+        '    """Keyword settings of ``Controller`` (``simulate``: ``RunSettings``)."""\n',
         "\n",
     ]
-    for s in table:
-        if not s["keyword"]:
-            continue
-        kind = literal(s["choices"]) if s["type"] == "choice" else TYPES[s["type"]]
-        lines.append(f"    {s['name']}: {kind}  # {s['doc']} ({shown(s['default'])})\n")
+    keywords = [s for s in table if s["keyword"]]
+    lines += [entry(s) for s in keywords]
+    lines += [
+        "\n",
+        "class RunSettings(TypedDict, total=False):\n",
+        '    """``Settings`` without those a run takes as its own parameters (``dt``)."""\n',
+        "\n",
+    ]
+    lines += [entry(s) for s in keywords if s["name"] not in RUN_PARAMETERS]
     lines.append(END)
     return "".join(lines)
+
+
+def entry(s: dict) -> str:
+    kind = literal(s["choices"]) if s["type"] == "choice" else TYPES[s["type"]]
+    return f"    {s['name']}: {kind}  # {s['doc']} ({shown(s['default'])})\n"
 
 
 def stub_block(text: str) -> str:

@@ -551,7 +551,7 @@ impl PyScene {
 
 /// How an obstacle moves over a simulation (`simulate(..., obstacle_trajectories={i: ...})`):
 /// along a line at constant velocity, or around a circle at constant speed.
-#[pyclass(name = "ObstacleTrajectory", module = "aloa._aloa", frozen)]
+#[pyclass(name = "ObstacleTrajectory", module = "aloa", frozen)]
 #[derive(Clone)]
 pub struct PyObstacleTrajectory {
     pub inner: ObstacleTrajectory,

@@ -52,7 +52,7 @@ SchemeName = Literal["cbf", "aloa", "man"]
 SolverName = Literal["pc", "clarabel"]
 
 class Settings(TypedDict, total=False):
-    """Keyword settings of ``Controller``, ``simulate`` and ``Scenario.simulate``."""
+    """Keyword settings of ``Controller`` (``simulate``: ``RunSettings``)."""
 
     alpha: float  # eq. 6 velocity gain (1.75)
     beta: float  # eq. 6 position gain (1.75)
@@ -67,6 +67,27 @@ class Settings(TypedDict, total=False):
     on_failure: Literal["relax", "brake"]  # on an unsolved QP: relax tracking, or brake ("relax")
     relax_weight: float  # weight of the tracking residual in the relaxed QP (1e6)
     dt: float  # cbf: the control period it plans over, s (simulate sets it) (0.001)
+    barrier_rate: float  # cbf: how fast a pair's braking margin may shrink, 1/s (10)
+    brake_fraction: float  # cbf: share of the acceleration limits braking plans with (0.5)
+    barrier_margin: float  # cbf: distance kept above d_inner, m (0.001)
+    damping: float  # cbf: null-space damping of joint velocities, 1/s (4)
+    posture: float  # cbf: null-space pull towards the home posture, 1/s^2 (4)
+
+class RunSettings(TypedDict, total=False):
+    """``Settings`` without those a run takes as its own parameters (``dt``)."""
+
+    alpha: float  # eq. 6 velocity gain (1.75)
+    beta: float  # eq. 6 position gain (1.75)
+    kp: float  # eq. 13 position-limit gain, 1/s^2 (25)
+    kv: float  # eq. 13 velocity-limit gain, 1/s (25)
+    margin: float  # eq. 13 margin from the position limits, rad (0.1)
+    d_inner: float  # closer counts as a collision, m (0.05)
+    d_outer: float  # a pair's eq. 4/5 row is active below it, m (0.12)
+    tol: float  # solver stopping tolerance, on eq. 19's |e(y)| (1e-9)
+    max_iter: int  # iteration cap of the solver, per QP (20000)
+    polish: bool  # verified active-set acceleration of eq. 19 (True)
+    on_failure: Literal["relax", "brake"]  # on an unsolved QP: relax tracking, or brake ("relax")
+    relax_weight: float  # weight of the tracking residual in the relaxed QP (1e6)
     barrier_rate: float  # cbf: how fast a pair's braking margin may shrink, 1/s (10)
     brake_fraction: float  # cbf: share of the acceleration limits braking plans with (0.5)
     barrier_margin: float  # cbf: distance kept above d_inner, m (0.001)
@@ -586,7 +607,7 @@ def simulate(
     solver: SolverName | None = None,
     progress: Callable[[int, int], object] | None = None,
     obstacle_trajectories: dict[int, ObstacleTrajectory] | None = None,
-    **settings: Unpack[Settings],
+    **settings: Unpack[RunSettings],
 ) -> Trajectory: ...
 
 @final
@@ -647,7 +668,7 @@ class Scenario:
         duration: float | None = None,
         solver: SolverName | None = None,
         progress: Callable[[int, int], object] | None = None,
-        **settings: Unpack[Settings],
+        **settings: Unpack[RunSettings],
     ) -> Trajectory: ...
 
 def scenario(name: str) -> Scenario: ...
