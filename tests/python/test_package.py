@@ -35,7 +35,7 @@ def stub_names() -> dict[str, set[str]]:
 
 def test_stub_and_extension_declare_the_same_api():
     declared = stub_names()
-    stub_only = {"Settings", "SettingInfo", "ChainJoint"}  # typing helpers, not runtime objects
+    stub_only = {"Settings", "RunSettings", "SettingInfo", "ChainJoint"}  # typing helpers only
     public = {n for n in dir(_aloa) if not n.startswith("_")} | {"__version__"}
     assert public == set(declared) - stub_only - {
         n for n in declared if n[0] == "_" and n != "__version__"
