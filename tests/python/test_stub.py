@@ -20,9 +20,6 @@ STUB = pathlib.Path(__file__).resolve().parents[2] / "crates/aloa-py/python/aloa
 BEGIN = "# --- generated from aloa.SETTINGS (python tests/python/test_stub.py --write) ---\n"
 END = "# --- end of the generated block ---\n"
 TYPES = {"float": "float", "int": "int", "bool": "bool"}
-# Settings that `simulate` and `Scenario.simulate` take as their own parameters (the cbf
-# scheme plans over the run's control period), so their `**settings` leave them out.
-RUN_PARAMETERS = ("dt",)
 
 
 def literal(names: list[str]) -> str:
@@ -42,33 +39,38 @@ def shown(value: object) -> str:
     return str(value)
 
 
+# Settings that `simulate` and `Scenario.simulate` take as their own parameters (the run's
+# dt sets the controller's), so their `**settings` must not repeat them.
+RUN_PARAMETERS = ("dt",)
+
+
 def settings_block(table: list[dict]) -> str:
     by_name = {s["name"]: s for s in table}
+    keywords = [s for s in table if s["keyword"]]
+
+    def entry(s: dict) -> str:
+        kind = literal(s["choices"]) if s["type"] == "choice" else TYPES[s["type"]]
+        return f"    {s['name']}: {kind}  # {s['doc']} ({shown(s['default'])})\n"
+
     lines = [
         BEGIN,
         f"SchemeName = {literal(by_name['scheme']['choices'])}\n",
         f"SolverName = {literal(by_name['solver']['choices'])}\n",
         "\n",
-        "class Settings(TypedDict, total=False):\n",
-        '    """Keyword settings of ``Controller`` (``simulate``: ``RunSettings``)."""\n',
-        "\n",
-    ]
-    keywords = [s for s in table if s["keyword"]]
-    lines += [entry(s) for s in keywords]
-    lines += [
-        "\n",
         "class RunSettings(TypedDict, total=False):\n",
-        '    """``Settings`` without those a run takes as its own parameters (``dt``)."""\n',
+        '    """Keyword settings of ``simulate`` and ``Scenario.simulate``."""\n',
         "\n",
     ]
     lines += [entry(s) for s in keywords if s["name"] not in RUN_PARAMETERS]
+    lines += [
+        "\n",
+        "class Settings(RunSettings, total=False):\n",
+        '    """Keyword settings of ``Controller``: a run\'s, and its own control period."""\n',
+        "\n",
+    ]
+    lines += [entry(s) for s in keywords if s["name"] in RUN_PARAMETERS]
     lines.append(END)
     return "".join(lines)
-
-
-def entry(s: dict) -> str:
-    kind = literal(s["choices"]) if s["type"] == "choice" else TYPES[s["type"]]
-    return f"    {s['name']}: {kind}  # {s['doc']} ({shown(s['default'])})\n"
 
 
 def stub_block(text: str) -> str:

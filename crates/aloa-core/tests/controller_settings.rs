@@ -1,6 +1,7 @@
 //! The settings table: every entry reads and writes its own field of `ControllerSettings`
-//! and nothing else, its defaults are SPEC §1's (and the `cbf` scheme's documented ones), its
-//! choices are exactly the enums' names, and a value of the wrong kind is refused by name.
+//! and nothing else, its defaults are SPEC §1's (and §8's for the cbf rows, cbf being the
+//! default scheme), its choices are exactly the enums' names,
+//! and a value of the wrong kind is refused by name.
 
 use aloa_core::qp::QpSolverKind;
 use aloa_core::{
@@ -8,9 +9,8 @@ use aloa_core::{
 };
 
 #[test]
-fn defaults_are_the_papers_and_cbfs() {
+fn defaults_are_the_papers() {
     let want: [(&str, SettingValue<'static>); 20] = [
-        // The default scheme is cbf; the paper's scenarios ask for theirs explicitly.
         ("scheme", SettingValue::Choice("cbf")),
         ("solver", SettingValue::Choice("pc")),
         ("alpha", SettingValue::Float(1.75)),
@@ -25,11 +25,10 @@ fn defaults_are_the_papers_and_cbfs() {
         ("polish", SettingValue::Flag(true)),
         ("on_failure", SettingValue::Choice("relax")),
         ("relax_weight", SettingValue::Float(1e6)),
-        // The cbf scheme's (CbfSettings' documentation; dt: simulate sets the run's).
         ("dt", SettingValue::Float(1e-3)),
         ("barrier_rate", SettingValue::Float(10.0)),
         ("brake_fraction", SettingValue::Float(0.5)),
-        ("barrier_margin", SettingValue::Float(0.001)),
+        ("barrier_margin", SettingValue::Float(1e-3)),
         ("damping", SettingValue::Float(4.0)),
         ("posture", SettingValue::Float(4.0)),
     ];
@@ -107,12 +106,7 @@ fn choices_are_exactly_the_enums_names() {
         SettingKind::Choice(names) => names.to_vec(),
         k => panic!("{name} is {k:?}"),
     };
-    // The table lists the default scheme first; the enum keeps its own order.
-    let mut schemes = names("scheme");
-    let mut all = Scheme::ALL.map(Scheme::as_str).to_vec();
-    schemes.sort_unstable();
-    all.sort_unstable();
-    assert_eq!(schemes, all);
+    assert_eq!(names("scheme"), Scheme::ALL.map(Scheme::as_str).to_vec());
     assert_eq!(
         names("on_failure"),
         Fallback::ALL.map(Fallback::as_str).to_vec()

@@ -98,8 +98,7 @@ fn a_run_records_its_settings_and_its_summary_uses_them() {
         ..SimOptions::default()
     };
     let traj = simulate(&mut ctrl, &sc.path.curve(), &options, None).unwrap();
-    // The run records the settings it ran with: the controller's, with the control period
-    // `simulate` gave it (the `cbf` scheme plans over it).
+    // The run records the settings it ran with: simulate sets the control period to its dt.
     settings.dt = options.dt;
     assert_eq!(traj.settings, settings);
     assert_eq!(&traj.limits, robot.limits());
