@@ -12,6 +12,9 @@
 //!   distance between a link end and a point known to be in the obstacle (its vertices, an
 //!   end of its axis, a centre), and no less than the bounding-sphere bound: a huge
 //!   obstacle can neither vanish nor be nearer than it is;
+//! - tolerances: relative 1e-9 of the numbers' size for the closed forms (plus 1e-6 of the
+//!   shorter length for nearly parallel segments, measured at the middle of their overlap),
+//!   relative 1e-6 for GJK (boxes, hulls);
 //! - `DistanceData::compute` lists exactly the pairs under the cutoff and the true minimum;
 //!   a link out of range is `InvalidLink`, never a distance.
 #![no_main]
@@ -160,15 +163,37 @@ fn scale(o: &Obstacle, link: &LinkShape) -> f64 {
     .fold(0.0, f64::max)
 }
 
+/// The length of an obstacle's axis (segments, capsules) or longest edge (windows); 0 for
+/// the others.
+fn axis_length(o: &Obstacle) -> f64 {
+    match o.shape() {
+        ObstacleShape::Segment { a, b } | ObstacleShape::Capsule { a, b, .. } => (b - a).norm(),
+        ObstacleShape::Window { vertices } => vertices
+            .iter()
+            .zip(vertices.iter().cycle().skip(1))
+            .map(|(a, b)| (b - a).norm())
+            .fold(0.0, f64::max),
+        _ => 0.0,
+    }
+}
+
 fn check_contact(o: &Obstacle, link: &LinkShape) {
     let p = o.contact(link);
     let s = scale(o, link);
+    let l = link.as_capsule().expect("capsule links");
     // Closed forms are exact to rounding; GJK (boxes, hulls) stops at a relative tolerance.
     let gjk = matches!(
         o.shape(),
         ObstacleShape::Box { .. } | ObstacleShape::ConvexHull { .. }
     );
-    let tol = if gjk { 1e-6 * s } else { 1e-9 * s };
+    let tol = if gjk {
+        1e-6 * s
+    } else {
+        // Segments within 1e-6 rad of parallel are measured at the middle of their overlap
+        // (`closest_points_segment_segment`'s rule, for a critical point that moves
+        // continuously): exact up to 1e-6 of the shorter length.
+        1e-9 * s + 1e-6 * axis_length(o).min((l.b - l.a).norm())
+    };
     assert!(p.distance.is_finite(), "{p:?} for {o:?} and {link:?}");
     assert!(
         (p.normal.norm() - 1.0).abs() < 1e-6,
@@ -177,7 +202,6 @@ fn check_contact(o: &Obstacle, link: &LinkShape) {
     );
     let gap = (p.link_point - p.obstacle_point) - p.normal * p.distance;
     assert!(gap.norm() <= tol, "witnesses off by {gap:?}: {p:?}");
-    let l = link.as_capsule().unwrap();
     // Upper bound: the distance between a link end and a point of the obstacle.
     for (y, ry) in known_points(o) {
         for x in [l.a, l.b] {

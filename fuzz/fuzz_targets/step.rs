@@ -10,6 +10,7 @@ use aloa_core::{
     Controller, ControllerSettings, Fallback, LinkGeometry, Obstacle, PcSettings, QpSettings,
     QpSolverKind, Robot, Scene, Scheme, SchemeSettings,
 };
+use aloa_core::scheme::CbfSettings;
 use aloa_fuzz::{check_step, or, seed_urdfs, F};
 use arbitrary::Arbitrary;
 use libfuzzer_sys::fuzz_target;
@@ -35,7 +36,8 @@ enum SceneSpec {
 
 #[derive(Arbitrary, Debug)]
 struct SettingsSpec {
-    man: bool,
+    /// 0: ALOA, 1: MAN, 2: cbf.
+    scheme: u8,
     solver: u8,
     alpha: Option<F>,
     beta: Option<F>,
@@ -54,6 +56,13 @@ struct SettingsSpec {
     brake: bool,
     relax_weight: Option<F>,
     radii: Option<Vec<F>>,
+    /// The cbf scheme's coefficients and the control period it plans with.
+    barrier_rate: Option<F>,
+    brake_fraction: Option<F>,
+    barrier_margin: Option<F>,
+    damping: Option<F>,
+    posture: Option<F>,
+    dt: Option<F>,
 }
 
 // Decoded once per input and kept in a short Vec: boxing the large variant buys nothing.
@@ -148,9 +157,14 @@ fn scene(spec: &SceneSpec) -> Scene {
 
 fn settings(s: &SettingsSpec) -> ControllerSettings {
     let d = SchemeSettings::default();
-    let p = ControllerSettings::default().qp.pc;
+    let defaults = ControllerSettings::default();
+    let (p, c) = (defaults.qp.pc, defaults.cbf);
     ControllerSettings {
-        scheme: if s.man { Scheme::Man } else { Scheme::Aloa },
+        scheme: match s.scheme % 3 {
+            0 => Scheme::Aloa,
+            1 => Scheme::Man,
+            _ => Scheme::Cbf,
+        },
         // Clarabel is the slow cross-check: one input in eight.
         solver: if s.solver.is_multiple_of(8) {
             QpSolverKind::Clarabel
@@ -187,6 +201,14 @@ fn settings(s: &SettingsSpec) -> ControllerSettings {
             Fallback::RelaxTracking
         },
         relax_weight: or(s.relax_weight, 1e6),
+        cbf: CbfSettings {
+            barrier_rate: or(s.barrier_rate, c.barrier_rate),
+            brake_fraction: or(s.brake_fraction, c.brake_fraction),
+            barrier_margin: or(s.barrier_margin, c.barrier_margin),
+            damping: or(s.damping, c.damping),
+            posture: or(s.posture, c.posture),
+        },
+        dt: or(s.dt, defaults.dt),
     }
 }
 
@@ -204,10 +226,12 @@ fuzz_target!(|input: Input| {
         let radii: Vec<f64> = radii.iter().map(|r| r.get()).collect();
         links = links.clone().with_radii(&radii).unwrap_or(links);
     }
-    // Valid: in range, and (but for MAN, which has no bounds) a margin that leaves room in
-    // every joint.
+    // Valid: in range, (but for MAN, which has no bounds) a margin that leaves room in
+    // every joint, and for cbf finite acceleration limits.
     let valid = settings.validate().is_ok()
-        && (settings.scheme == Scheme::Man || settings.coefficients.validate_for(robot).is_ok());
+        && (settings.scheme == Scheme::Man || settings.coefficients.validate_for(robot).is_ok())
+        && (settings.scheme != Scheme::Cbf
+            || robot.require_finite_acceleration_limits("cbf").is_ok());
     let mut ctrl = match Controller::with_links(robot, &scene, links, settings) {
         Ok(c) => c,
         Err(e) => {

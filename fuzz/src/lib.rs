@@ -5,8 +5,9 @@
 //! The contracts, checked after every call:
 //! - a URDF either loads or is a `UrdfError`; a loaded robot has consistent limits and a
 //!   home inside them, and a controller built on it with default settings steps (with a
-//!   smaller margin where a joint's range is too narrow for the default, which the
-//!   controller must refuse by name);
+//!   smaller margin where a joint's range is too narrow for the default, and the paper's
+//!   scheme where a joint has no acceleration limit for the default cbf: the controller
+//!   must refuse both by name);
 //! - `Controller::step` returns `Err` only for wrong sizes; its command is finite, and
 //!   under ALOA within `[ddq_min, ddq_max]` (and within the eq.-13 bounds when solved);
 //!   `InvalidInput` exactly when an input is not finite.
@@ -177,6 +178,15 @@ pub fn check_loaded_robot(robot: &Robot) {
             ),
         }
         settings.coefficients.margin = 0.25 * narrowest;
+    }
+    // The default scheme, cbf, needs finite acceleration limits: without them it is refused
+    // by name, and the paper's scheme runs instead.
+    if robot.require_finite_acceleration_limits("cbf").is_err() {
+        match Controller::new(robot, &Scene::paper_point(), settings.clone()) {
+            Err(aloa_core::AloaError::InvalidSetting { name: "cbf", .. }) => {}
+            other => panic!("cbf without acceleration limits: {other:?}"),
+        }
+        settings.scheme = Scheme::Aloa;
     }
     for scene in [Scene::paper_point(), Scene::paper_window()] {
         let mut ctrl = Controller::new(robot, &scene, settings.clone())

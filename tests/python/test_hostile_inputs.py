@@ -439,6 +439,17 @@ def test_every_scalar_argument_refuses_hostile_values_with_a_clear_exception(pa1
         {"alpha": True},
         {"margin": np.True_},
         {"max_iter": True},
+        {"barrier_rate": True},
+        # The cbf scheme's own (the default scheme).
+        {"barrier_rate": 0.0},
+        {"barrier_rate": math.inf},
+        {"brake_fraction": 0.0},
+        {"brake_fraction": 1.5},
+        {"barrier_margin": -1e-3},
+        {"barrier_margin": math.nan},
+        {"damping": -1.0},
+        {"posture": math.inf},
+        {"scheme": "cbf", "margin": 10.0},
     ],
 )
 def test_invalid_settings_are_refused_everywhere_they_are_taken(pa10, settings):
@@ -468,6 +479,12 @@ def test_invalid_settings_are_refused_everywhere_they_are_taken(pa10, settings):
         {"relax_weight": 1e-300},
         {"relax_weight": 1e300},
         {"on_failure": "brake", "max_iter": 1},
+        # cbf's coefficients at their extremes: barriers that never or always bind.
+        {"barrier_rate": 1e308},
+        {"barrier_rate": 1e-300},
+        {"brake_fraction": 1e-300},
+        {"barrier_margin": 1e300},
+        {"damping": 1e308, "posture": 1e308},
     ],
 )
 def test_absurd_but_valid_settings_give_finite_commands_within_the_limits(pa10, settings):
@@ -484,6 +501,26 @@ def test_absurd_but_valid_settings_give_finite_commands_within_the_limits(pa10, 
         assert (out.ddq >= pa10.ddq_min - 1e-9).all() and (out.ddq <= pa10.ddq_max + 1e-9).all()
     traj = aloa.simulate(pa10, window, duration=0.1, dt=0.01, **settings)
     assert np.isfinite(traj.ddq).all() and np.isfinite(traj.q).all()
+    assert traj.summary()["ddq_violations"]["count"] == 0
+
+
+@pytest.mark.parametrize(
+    "dt", [0.0, -1e-3, math.nan, math.inf, True, 1e-7, 1.5, 1e9, 1e300, -1e-300, 1e-300]
+)
+def test_control_periods_out_of_range_are_refused_by_controller_and_simulate(pa10, dt):
+    # One rule for the period a scheme plans over and a run steps with: 1 us to 1 s.
+    window = aloa.Scene.paper("window")
+    for scheme in ("cbf", "aloa"):
+        with pytest.raises(ValueError, match="dt"):
+            aloa.Controller(pa10, window, scheme=scheme, dt=dt)
+        with pytest.raises(ValueError, match="dt"):
+            aloa.simulate(pa10, window, scheme=scheme, duration=0.02, dt=dt)
+
+
+@pytest.mark.parametrize("dt", [1e-6, 1e-3, 1.0])
+def test_control_periods_at_the_ends_of_the_range_run(pa10, dt):
+    traj = aloa.simulate(pa10, aloa.Scene.paper("window"), duration=3 * dt, dt=dt)
+    assert len(traj) == 4 and np.isfinite(traj.q).all()
     assert traj.summary()["ddq_violations"]["count"] == 0
 
 

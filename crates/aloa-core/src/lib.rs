@@ -58,7 +58,7 @@ pub mod sim;
 pub use campaign::{Campaign, CampaignSpec, CampaignTable, RunOutcome, SceneSpec};
 pub use controller::{
     setting, Controller, ControllerSettings, Fallback, Setting, SettingKind, SettingValue,
-    StepOutput, StepStatus, SETTINGS,
+    StepOutput, StepStatus, MAX_DT, MIN_DT, SETTINGS,
 };
 pub use distance::{
     Capsule, DistanceData, LinkShape, Obstacle, ObstacleShape, Pair, Proximity, Scene, SceneError,

@@ -22,10 +22,8 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use std::ops::ControlFlow;
 use std::time::Instant;
 
-/// The longest control period [`simulate`] accepts (s). The paper runs at 1 ms and 10 ms;
-/// a period of seconds already cannot follow any of its paths, and beyond this the
-/// integrator's `dt²` turns a bounded command into a meaningless jump.
-pub const MAX_DT: f64 = 1.0;
+/// The control periods [`simulate`] accepts (s): the controller's.
+pub use crate::controller::{MAX_DT, MIN_DT};
 
 /// The most steps one run records (`duration / dt`).
 pub const MAX_STEPS: usize = 100_000_000;
@@ -235,7 +233,7 @@ impl<'a> Simulation<'a> {
     /// A run of `controller` along `path` with `options`, before its first step.
     ///
     /// # Errors
-    /// `dt` not in `(0, MAX_DT]` (or one the controller's scheme cannot plan with), a
+    /// `dt` not in `[MIN_DT, MAX_DT]`, a
     /// duration that is negative, not finite, or more than [`MAX_STEPS`] steps long,
     /// wrong-length or non-finite `q0`/`dq0`, a moving obstacle that is not in the scene or
     /// whose trajectory is invalid.
@@ -246,10 +244,10 @@ impl<'a> Simulation<'a> {
     ) -> Result<Self, AloaError> {
         let n = controller.robot().dof();
         let dt = options.dt;
-        if !(dt.is_finite() && dt > 0.0 && dt <= MAX_DT) {
+        if !(MIN_DT..=MAX_DT).contains(&dt) {
             return Err(AloaError::InvalidSetting {
                 name: "dt",
-                reason: format!("must be positive and at most {MAX_DT} s, got {dt:e}"),
+                reason: format!("must be between {MIN_DT:e} s and {MAX_DT} s, got {dt:e}"),
             });
         }
         let duration = options.duration.unwrap_or_else(|| path.duration());

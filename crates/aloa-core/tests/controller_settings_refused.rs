@@ -83,3 +83,84 @@ fn gains_no_control_period_can_follow_are_refused() {
     }
     assert_eq!((MAX_RATE_GAIN, MAX_POSITION_GAIN), (1e6, 1e12));
 }
+
+#[test]
+fn control_periods_outside_one_microsecond_to_one_second_are_refused() {
+    use aloa_core::{MAX_DT, MIN_DT};
+    let robot = Robot::pa10();
+    for scheme in [Scheme::Cbf, Scheme::Aloa, Scheme::Man] {
+        for dt in [
+            0.0,
+            -1e-3,
+            f64::NAN,
+            f64::INFINITY,
+            1e-300,
+            0.99e-6,
+            1.01,
+            1e9,
+        ] {
+            refused(
+                build(&robot, |s| {
+                    s.scheme = scheme;
+                    s.dt = dt;
+                }),
+                "dt",
+            );
+        }
+        for dt in [MIN_DT, 1e-3, MAX_DT] {
+            let mut ctrl = build(&robot, |s| {
+                s.scheme = scheme;
+                s.dt = dt;
+            })
+            .unwrap();
+            assert!(ctrl.set_dt(dt * 0.5).is_ok() == (dt * 0.5 >= MIN_DT));
+            assert!(ctrl.set_dt(1e300).is_err() && ctrl.set_dt(f64::NAN).is_err());
+        }
+    }
+}
+
+#[test]
+fn commands_never_leave_the_acceleration_limits_whatever_the_solver() {
+    // Interior-point solutions end a few 1e-9 past an active bound; the command sent is
+    // clamped onto the limits, so it is within them exactly (no tolerance here).
+    use aloa_core::QpSolverKind;
+    use nalgebra::Vector3;
+    let mut seed = 7u64;
+    let mut next = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    for robot in [Robot::pa10(), Robot::panda()] {
+        let lim = robot.limits().clone();
+        let n = robot.dof();
+        for scheme in [Scheme::Aloa, Scheme::Cbf] {
+            for solver in [QpSolverKind::Pc, QpSolverKind::Clarabel] {
+                let mut ctrl = build(&robot, |s| {
+                    s.scheme = scheme;
+                    s.solver = solver;
+                })
+                .unwrap();
+                let home: Vec<f64> = robot.home().iter().copied().collect();
+                let tip = ctrl.kinematics_at(&home).tip_position().coords;
+                for _ in 0..40 {
+                    // Fast joints and a reference that runs away: the limits bind.
+                    let q: Vec<f64> = home.iter().map(|h| h + 0.3 * next()).collect();
+                    let dq: Vec<f64> = (0..n).map(|i| 0.9 * lim.dq_max[i] * next()).collect();
+                    let r = tip + Vector3::new(next(), next(), next()) * 0.2;
+                    let ddr = Vector3::new(next(), next(), next()) * 50.0;
+                    ctrl.step(&q, &dq, &r, &Vector3::zeros(), &ddr).unwrap();
+                    for (i, x) in ctrl.ddq().iter().enumerate() {
+                        assert!(
+                            (lim.ddq_min[i]..=lim.ddq_max[i]).contains(x),
+                            "{scheme:?} {solver:?} joint {i}: {x} outside [{}, {}]",
+                            lim.ddq_min[i],
+                            lim.ddq_max[i]
+                        );
+                    }
+                }
+            }
+        }
+    }
+}

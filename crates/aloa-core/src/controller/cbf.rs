@@ -66,11 +66,11 @@ impl CbfWorkspace {
         };
         Ok(Self {
             data: SchemeData::new(n),
-            tracked: QpProblem::new(n, 3, max_rows),
+            tracked: QpProblem::try_new(n, 3, max_rows)?,
             tracked_solver: solver(n, 3)?,
-            relaxed: QpProblem::new(n + 3, 3, max_rows),
+            relaxed: QpProblem::try_new(n + 3, 3, max_rows)?,
             relaxed_solver: solver(n + 3, 3)?,
-            violation: QpProblem::new(n + 1, 0, max_rows),
+            violation: QpProblem::try_new(n + 1, 0, max_rows)?,
             violation_solver: solver(n + 1, 0)?,
             direction: DVector::zeros(n),
             predicted: KinematicsData::new(robot),

@@ -27,7 +27,8 @@ mod settings;
 mod status;
 
 pub use settings::{
-    setting, ControllerSettings, Fallback, Setting, SettingKind, SettingValue, SETTINGS,
+    setting, ControllerSettings, Fallback, Setting, SettingKind, SettingValue, MAX_DT, MIN_DT,
+    SETTINGS,
 };
 pub use status::{StepOutput, StepStatus};
 
@@ -190,14 +191,9 @@ impl Controller {
     /// [`ControllerSettings::dt`]).
     ///
     /// # Errors
-    /// [`AloaError::InvalidSetting`] unless `dt` is finite and positive.
+    /// [`AloaError::InvalidSetting`] unless `dt` is in `[MIN_DT, MAX_DT]`.
     pub fn set_dt(&mut self, dt: f64) -> Result<(), AloaError> {
-        if !(dt.is_finite() && dt > 0.0) {
-            return Err(AloaError::InvalidSetting {
-                name: "dt",
-                reason: "must be finite and positive".into(),
-            });
-        }
+        settings::check_dt(dt)?;
         self.settings.dt = dt;
         Ok(())
     }
@@ -321,6 +317,14 @@ impl Controller {
                 if let Some(cbf) = self.cbf.as_deref_mut() {
                     cbf.step(&input, &self.settings, &mut out, &mut self.ddq);
                 }
+            }
+        }
+        if self.settings.scheme != Scheme::Man {
+            // A solver stops within its tolerance of a bound (an interior-point solution a
+            // few 1e-9 past it): the command sent never leaves the acceleration limits.
+            let lim = self.robot.limits();
+            for ((x, lo), hi) in self.ddq.iter_mut().zip(&lim.ddq_min).zip(&lim.ddq_max) {
+                *x = x.clamp(*lo, *hi);
             }
         }
         Ok(out)

@@ -30,7 +30,7 @@ pub struct ControllerSettings {
     pub cbf: CbfSettings,
     /// The control period (s) the `cbf` scheme plans over (viable bounds, sampled barrier):
     /// the time between two `step` calls. [`simulate`](crate::simulate) sets it to its
-    /// `dt`. Default 0.001.
+    /// `dt`. Default 0.001; within [`MIN_DT`], [`MAX_DT`].
     pub dt: f64,
 }
 
@@ -100,13 +100,30 @@ impl ControllerSettings {
             });
         }
         self.cbf.validate()?;
-        if !(self.dt.is_finite() && self.dt > 0.0) {
-            return Err(AloaError::InvalidSetting {
-                name: "dt",
-                reason: "must be finite and positive".into(),
-            });
-        }
+        check_dt(self.dt)?;
         self.qp.validate().map_err(AloaError::from)
+    }
+}
+
+/// The shortest control period (s): 1 µs, the period the largest gains are sized for
+/// ([`MAX_RATE_GAIN`](crate::scheme::MAX_RATE_GAIN)); below it `dt²` is lost to rounding
+/// in the braking and integration terms.
+pub const MIN_DT: f64 = 1e-6;
+
+/// The longest control period (s). The paper runs at 1 ms and 10 ms; a period of seconds
+/// already cannot follow any of its paths, and beyond this the integrator's `dt²` turns a
+/// bounded command into a meaningless jump.
+pub const MAX_DT: f64 = 1.0;
+
+/// `Ok` if `dt` is a control period in `[MIN_DT, MAX_DT]`.
+pub(crate) fn check_dt(dt: f64) -> Result<(), AloaError> {
+    if (MIN_DT..=MAX_DT).contains(&dt) {
+        Ok(())
+    } else {
+        Err(AloaError::InvalidSetting {
+            name: "dt",
+            reason: format!("must be between {MIN_DT:e} s and {MAX_DT} s, got {dt:e}"),
+        })
     }
 }
 
