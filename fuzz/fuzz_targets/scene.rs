@@ -242,6 +242,7 @@ fuzz_target!(|input: Input| {
                 | SceneError::OutOfRange { .. }
                 | SceneError::Negative { .. }
                 | SceneError::TooFewVertices { .. }
+                | SceneError::NotARotation { .. }
                 | SceneError::EmptyHull,
             ) => {}
             Err(e) => panic!("unexpected constructor error {e:?}"),

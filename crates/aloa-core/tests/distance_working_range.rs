@@ -160,3 +160,56 @@ fn links_beyond_the_working_range_are_an_error_not_a_distance() {
         }
     }
 }
+
+#[test]
+fn poses_whose_rotation_is_not_a_rotation_are_refused() {
+    use aloa_core::distance::{Obstacle, ObstacleShape};
+    use aloa_core::{Scene, SceneError};
+    use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
+    // A zero quaternion, and quaternions whose normalisation overflowed (to 0) or went NaN
+    // (refused as non-finite), or that were never normalised.
+    let bad = [
+        Quaternion::new(0.0, 0.0, 0.0, 0.0),
+        Quaternion::new(1e308, 1e308, 0.0, 0.0) / f64::INFINITY,
+        Quaternion::new(2.0, 0.0, 0.0, 0.0),
+        Quaternion::new(0.5, 0.5, 0.5, 0.0),
+    ];
+    let shapes = [
+        ObstacleShape::Box {
+            half_extents: Vector3::new(0.1, 0.2, 0.3),
+        },
+        ObstacleShape::ConvexHull {
+            points: vec![
+                Point3::origin(),
+                Point3::new(1.0, 0.0, 0.0),
+                Point3::new(0.0, 1.0, 0.0),
+                Point3::new(0.0, 0.0, 1.0),
+            ],
+        },
+        ObstacleShape::Point(Point3::new(0.1, 0.0, 0.0)),
+    ];
+    for q in bad {
+        let pose = Isometry3::from_parts(
+            Translation3::new(0.5, 0.0, 0.0),
+            UnitQuaternion::new_unchecked(q),
+        );
+        for shape in shapes.clone() {
+            match Obstacle::new(shape, pose) {
+                Err(SceneError::NotARotation { norm }) => assert!((norm - 1.0).abs() > 1e-6),
+                other => panic!("{q:?}: {other:?}"),
+            }
+        }
+        let mut scene = Scene::paper_window();
+        let before = *scene.get(0).unwrap().pose();
+        assert!(matches!(
+            scene.set_pose(0, pose),
+            Err(SceneError::NotARotation { .. })
+        ));
+        assert_eq!(*scene.get(0).unwrap().pose(), before);
+    }
+    // Normalised quaternions pass, also after many products (rounding drift).
+    let step = UnitQuaternion::from_euler_angles(0.3, -1.1, 2.0);
+    let q = (0..10_000).fold(UnitQuaternion::identity(), |q, _| q * step);
+    let pose = Isometry3::from_parts(Translation3::identity(), q);
+    assert!(Obstacle::new(shapes[0].clone(), pose).is_ok());
+}

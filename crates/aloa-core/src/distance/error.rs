@@ -58,6 +58,13 @@ pub enum SceneError {
         /// Index of the obstacle in the scene.
         obstacle: usize,
     },
+    /// A pose whose rotation is not one: its quaternion's norm is not 1 (a zero quaternion,
+    /// or one whose normalisation overflowed).
+    #[error("obstacle pose rotation is not a rotation: its quaternion has norm {norm:e}, not 1")]
+    NotARotation {
+        /// The quaternion's norm.
+        norm: f64,
+    },
     /// An obstacle index is out of range.
     #[error("obstacle index {index} out of range for a scene of {len} obstacles")]
     IndexOutOfRange {

@@ -510,8 +510,8 @@ pub(crate) fn pose_is_finite(pose: &Isometry3<f64>) -> bool {
         && pose.rotation.coords.iter().all(|x| x.is_finite())
 }
 
-/// `Ok` if every component of `pose` is finite and its translation within
-/// [`MAX_COORDINATE`].
+/// `Ok` if every component of `pose` is finite, its rotation a unit quaternion and its
+/// translation within [`MAX_COORDINATE`].
 pub(crate) fn check_pose(pose: &Isometry3<f64>) -> Result<(), SceneError> {
     let t = &pose.translation.vector;
     if !pose
@@ -522,6 +522,12 @@ pub(crate) fn check_pose(pose: &Isometry3<f64>) -> Result<(), SceneError> {
         .all(|x| x.is_finite())
     {
         return Err(SceneError::NonFinite { what: "pose" });
+    }
+    // A unit quaternion built by normalising is 1 to rounding; anything else (a zero
+    // quaternion, one whose normalisation overflowed) scales or collapses the shape.
+    let norm = pose.rotation.coords.norm();
+    if (norm - 1.0).abs() > 1e-6 {
+        return Err(SceneError::NotARotation { norm });
     }
     pose.translation
         .vector

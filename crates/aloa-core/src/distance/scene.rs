@@ -93,6 +93,7 @@ impl Scene {
             Err(SceneError::OutOfRange { value, .. }) => {
                 return Err(SceneError::PoseOutOfRange { obstacle: i, value })
             }
+            Err(e @ SceneError::NotARotation { .. }) => return Err(e),
             Err(_) => return Err(SceneError::NonFinitePose { obstacle: i }),
             Ok(()) => {}
         }
