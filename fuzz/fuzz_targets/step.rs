@@ -209,6 +209,8 @@ fn settings(s: &SettingsSpec) -> ControllerSettings {
             posture: or(s.posture, c.posture),
         },
         dt: or(s.dt, defaults.dt),
+        // A time budget would make a run depend on the machine's speed: not fuzzed.
+        deadline_us: None,
     }
 }
 

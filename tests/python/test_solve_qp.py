@@ -100,3 +100,23 @@ def test_fortran_ordered_and_integer_inputs_are_accepted(rng):
     np.testing.assert_allclose(aloa.solve_qp(**qp_f).x, ref.x, atol=1e-12)
     res = aloa.solve_qp(np.eye(3, dtype=int), [1, 2, 3], upper=[0, 0, 0])
     np.testing.assert_allclose(res.x, [-1, -2, -3], atol=1e-9)
+
+
+@pytest.mark.parametrize("solver", ["pc", "clarabel"])
+def test_deadline_us_cuts_a_solve_short_and_says_so(rng, solver):
+    qp = random_feasible_qp(rng)
+    while len(qp["b"]) == 0:
+        qp = random_feasible_qp(rng)
+    # 1 ns has passed before the first iteration; a generous budget changes nothing.
+    short = aloa.solve_qp(**qp, solver=solver, deadline_us=1e-3)
+    assert short.status == "max_time" and np.isfinite(short.x).all()
+    generous = aloa.solve_qp(**qp, solver=solver, deadline_us=1e9)
+    assert generous.status == "solved"
+    np.testing.assert_array_equal(generous.x, aloa.solve_qp(**qp, solver=solver).x)
+    kept = aloa.QpSolver(len(qp["p"]), len(qp["d"]), len(qp["b"]), deadline_us=1e-3)
+    assert kept.solve(**qp).status == "max_time"
+    # Infinity is no budget, as for a Controller.
+    assert aloa.solve_qp(**qp, solver=solver, deadline_us=np.inf).status == "solved"
+    for bad in (0.0, -1.0, np.nan):
+        with pytest.raises(ValueError, match="deadline_us"):
+            aloa.solve_qp(**qp, solver=solver, deadline_us=bad)

@@ -61,7 +61,7 @@ impl PyScenario {
     #[getter]
     fn reference_path(&self) -> PyPath {
         PyPath {
-            inner: CorePath::Curve(self.inner.path.curve()),
+            inner: CorePath::curve(self.inner.path.curve()),
         }
     }
     /// The controller settings of the scenario, as keyword names.
@@ -91,7 +91,7 @@ impl PyScenario {
         Run {
             robot,
             scene,
-            path: CorePath::Curve(self.inner.path.curve()),
+            path: CorePath::curve(self.inner.path.curve()),
             settings,
             options,
         }

@@ -89,13 +89,15 @@ pub fn settings_from(
 }
 
 /// The solver kind and settings of `solve_qp` / `QpSolver` from their keywords, read by the
-/// same table entries as the controller's (`solver`, `tol`, `max_iter`, `polish`), from the
-/// solvers' own defaults (not the controller's iteration cap). `None` means the default.
+/// same table entries as the controller's (`solver`, `tol`, `max_iter`, `polish`,
+/// `deadline_us`: a step's budget there, a solve's here), from the solvers' own defaults
+/// (not the controller's iteration cap). `None` means the default.
 pub fn qp_options(
     solver: Option<&Bound<'_, PyAny>>,
     tol: Option<&Bound<'_, PyAny>>,
     max_iter: Option<&Bound<'_, PyAny>>,
     polish: Option<&Bound<'_, PyAny>>,
+    deadline_us: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<(QpSolverKind, QpSettings)> {
     let mut s = ControllerSettings {
         qp: QpSettings::default(),
@@ -106,12 +108,14 @@ pub fn qp_options(
         ("tol", tol),
         ("max_iter", max_iter),
         ("polish", polish),
+        ("deadline_us", deadline_us),
     ];
     for (name, v) in given {
         if let Some(v) = v.filter(|v| !v.is_none()) {
             apply(&mut s, entry(name)?, v)?;
         }
     }
+    s.qp.set_deadline_us(s.deadline_us);
     s.qp.validate().map_err(from_qp)?;
     Ok((s.solver, s.qp))
 }
