@@ -168,9 +168,9 @@ def chain_urdf(n: int) -> str:
 
 
 # The issue's scene: points 6-10 cm from the PA10's first three links at q0. Today's solver
-# takes milliseconds on it (see fuzz/README.md for the numbers); a step is made to take
-# seconds with the plain eq.-19 iteration (polish off) and a cap of 200 000 iterations on
-# these unsolvable steps.
+# takes milliseconds on it (the README's "What aloa refuses" has the numbers); a step is
+# made to take seconds with the plain eq.-19 iteration (polish off) and a cap of 200 000
+# iterations on these unsolvable steps.
 SLOW_SCENE = """
 robot = aloa.Robot.pa10()
 rng = np.random.default_rng(0)
