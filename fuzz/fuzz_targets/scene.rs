@@ -144,6 +144,9 @@ fn known_points(o: &Obstacle) -> Vec<(Point3<f64>, f64)> {
             .collect(),
         ObstacleShape::Capsule { a, b, radius } => vec![(pose * a, *radius), (pose * b, *radius)],
         ObstacleShape::ConvexHull { points } => points.iter().map(|p| (pose * p, 0.0)).collect(),
+        ObstacleShape::PointCloud { points, radius } => {
+            points.iter().map(|p| (pose * p, *radius)).collect()
+        }
     }
 }
 

@@ -185,6 +185,18 @@ impl PyController {
         })
     }
 
+    /// Gives point cloud `index` new points (`(k, 3)`, in the cloud's frame) before the
+    /// next step; no allocation in the core up to the capacity the cloud was made with.
+    fn set_obstacle_points(
+        &mut self,
+        py: Python<'_>,
+        index: usize,
+        points: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
+        let p = crate::convert::points(points, "points")?;
+        crate::scene::set_points_detached(py, self.inner.scene_mut(), index, &p)
+    }
+
     /// Forgets the solver's warm start (e.g. after a jump in the state).
     fn reset(&mut self) -> PyResult<()> {
         catch(|| self.inner.reset()).map_err(internal)

@@ -104,6 +104,7 @@ pub fn from_urdf(e: CoreUrdfError) -> PyErr {
 pub fn from_scene(e: SceneError) -> PyErr {
     match e {
         SceneError::IndexOutOfRange { .. } => PyIndexError::new_err(e.to_string()),
+        SceneError::OutOfMemory(_) => PyMemoryError::new_err(e.to_string()),
         _ => PyValueError::new_err(e.to_string()),
     }
 }

@@ -13,6 +13,7 @@
 //! | `simulate`, `Trajectory` | [`aloa_core::simulate`], [`aloa_core::Trajectory`], [`aloa_core::Summary`] |
 //! | `Scenario`, `scenario` | [`aloa_core::Scenario`], [`aloa_core::scenario`] |
 //! | `run_campaign` | [`aloa_core::Campaign`] and its [`aloa_core::CampaignTable`] |
+//! | `campaign_table` | the table of run records gathered from a campaign's batches |
 //!
 //! Classes and exceptions all report the module `aloa`, where users import them from.
 //! numpy float64 arrays in and out ([`convert`]); errors mapped in one place ([`errors`]);
@@ -53,6 +54,7 @@ fn _aloa(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<scene::PyBox>()?;
     m.add_class::<scene::PyCapsule>()?;
     m.add_class::<scene::PyConvexHull>()?;
+    m.add_class::<scene::PyPointCloud>()?;
     m.add_class::<scene::PyScene>()?;
     m.add_class::<scene::PyPair>()?;
     m.add_class::<scene::PyObstacleTrajectory>()?;
@@ -64,12 +66,21 @@ fn _aloa(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sim::PyTrajectory>()?;
     m.add_class::<scenario::PyScenario>()?;
     m.add_function(wrap_pyfunction!(qp::solve_qp, m)?)?;
+    m.add_function(wrap_pyfunction!(robot::_robot_from_state, m)?)?;
+    m.add_function(wrap_pyfunction!(path::_path_from_state, m)?)?;
     m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(campaign::run_campaign, m)?)?;
+    m.add_function(wrap_pyfunction!(campaign::campaign_table, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::scenario, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::scenarios, m)?)?;
     m.add("SETTINGS", settings::table(py)?)?;
     m.add("SETTING_NAMES", settings::keyword_list())?;
+    // Every step status, in the core's order (a campaign's per-status counts follow it).
+    let statuses: Vec<&str> = aloa_core::StepStatus::ALL
+        .iter()
+        .map(|s| s.as_str())
+        .collect();
+    m.add("STEP_STATUSES", statuses)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

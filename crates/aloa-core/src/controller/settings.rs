@@ -1,6 +1,7 @@
 //! Everything a controller can be told ([`ControllerSettings`]) and what it commands when a
 //! step's QP has no solution ([`Fallback`]).
 
+use crate::distance::PairSelection;
 use crate::error::{parse_name, AloaError};
 use crate::qp::{PcSettings, QpSettings, QpSolverKind};
 use crate::scheme::{CbfSettings, Scheme, SchemeSettings};
@@ -33,6 +34,10 @@ pub struct ControllerSettings {
     /// Default 1e6: large enough that the tip still tracks to ~1e-6 of the demand, small
     /// enough to keep the relaxed QP well conditioned.
     pub relax_weight: f64,
+    /// Which pairs get a row: the cap on the QP's rows and the clustering of point clouds
+    /// (the rule and its guarantees: [`selection`](crate::distance::selection)). Default: at
+    /// most 64 rows, one pair per link and point cloud.
+    pub pairs: PairSelection,
     /// The `cbf` scheme's coefficients (barrier, braking, null-space damping and posture).
     pub cbf: CbfSettings,
     /// The control period (s) the `cbf` scheme plans over (viable bounds, sampled barrier):
@@ -91,6 +96,7 @@ impl Default for ControllerSettings {
             on_failure: Fallback::RelaxTracking,
             deadline_us: None,
             relax_weight: 1e6,
+            pairs: PairSelection::default(),
             cbf: CbfSettings::default(),
             dt: 1e-3,
         }
@@ -113,6 +119,12 @@ impl ControllerSettings {
                 reason: "must be finite and positive".into(),
             });
         }
+        self.pairs
+            .validate()
+            .map_err(|e| AloaError::InvalidSetting {
+                name: "pairs",
+                reason: e.to_string(),
+            })?;
         self.cbf.validate()?;
         check_dt(self.dt)?;
         self.qp.validate().map_err(AloaError::from)
@@ -259,11 +271,12 @@ macro_rules! float_setting {
 /// Every setting of a [`ControllerSettings`] that a front end can read or write by name,
 /// in a fixed order: the scheme and the solver, then eq. 6's and eq. 13's coefficients, the
 /// distance thresholds, the solver's tolerance and cap, the fallback, the step's time
-/// budget, and the `cbf` scheme's control period and coefficients.
+/// budget, which pairs get a row ([`PairSelection`]), and the `cbf` scheme's control
+/// period and coefficients.
 ///
 /// `tol` and `max_iter` write both solvers' values and read the one of the solver in use;
 /// `polish` is the eq.-19 solver's.
-pub const SETTINGS: [Setting; 21] = [
+pub const SETTINGS: [Setting; 24] = [
     Setting {
         name: "scheme",
         kind: SettingKind::Choice(&["cbf", "aloa", "man"]),
@@ -392,6 +405,37 @@ pub const SETTINGS: [Setting; 21] = [
             Ok(())
         },
     },
+    Setting {
+        name: "max_rows",
+        kind: SettingKind::Count,
+        doc: "most obstacle rows per QP, each link's nearest first",
+        keyword: true,
+        get: |s| SettingValue::Count(s.pairs.max_pairs.map_or(u64::from(u32::MAX), |n| n as u64)),
+        set: |s, v| {
+            if let SettingValue::Count(n) = v {
+                s.pairs.max_pairs = Some(n as usize);
+            }
+            Ok(())
+        },
+    },
+    Setting {
+        name: "pairs_per_cloud",
+        kind: SettingKind::Count,
+        doc: "pairs of one link with one point cloud",
+        keyword: true,
+        get: |s| SettingValue::Count(s.pairs.pairs_per_cloud as u64),
+        set: |s, v| {
+            if let SettingValue::Count(n) = v {
+                s.pairs.pairs_per_cloud = n as usize;
+            }
+            Ok(())
+        },
+    },
+    float_setting!(
+        "cluster_radius",
+        "least distance between one link's cloud points, m",
+        |s| s.pairs.cluster_radius
+    ),
     float_setting!(
         "dt",
         "cbf: the control period it plans over, s (simulate sets it)",

@@ -12,6 +12,7 @@
 //! | obstacle | core | sliding directions |
 //! |---|---|---|
 //! | point, sphere | the point, the centre | none |
+//! | point-cloud point (a ball of the cloud's radius) | its centre | none |
 //! | segment, capsule, window edge | the point on the axis / edge | the axis, if the point is interior to it |
 //! | box | the surface point | none at a vertex, the edge at an edge, the face's two axes on a face |
 //! | convex hull | the surface point | the plane normal to the pair's normal (treated as a face) |
@@ -108,6 +109,11 @@ pub fn contact_features(
         ObstacleShape::Point(_) => None,
         ObstacleShape::Sphere { .. } => {
             out.obstacle_core = Point3::from(pose.translation.vector);
+            None
+        }
+        // The pair's point is a ball of the cloud's radius: its centre is the core.
+        ObstacleShape::PointCloud { radius, .. } => {
+            out.obstacle_core = obstacle_point - normal * *radius;
             None
         }
         ObstacleShape::Segment { a, b } => edge_tangent(&(pose * a), &(pose * b), obstacle_point),

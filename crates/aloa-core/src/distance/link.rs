@@ -16,12 +16,14 @@
 
 use nalgebra::{Isometry3, Point3};
 
+use super::aabb::Aabb;
 use super::link_polytope::LinkPolytope;
 use super::segment_point::distance_segment_point;
 
 /// All points within `radius` of the segment `a`–`b`.
 ///
 /// `radius = 0` is the paper's line-segment link; `a == b` is a sphere (or a point).
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Capsule {
     /// Start of the axis (the chain point nearer the base).
@@ -65,6 +67,7 @@ impl Default for Capsule {
 
 /// The shape of one link, in the frame its coordinates are given in (its body's frame in a
 /// robot's [`LinkGeometry`](crate::robot::LinkGeometry), the world once placed).
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub enum LinkShape {
@@ -132,6 +135,46 @@ impl LinkShape {
         }
     }
 
+    /// A box containing the shape.
+    pub fn aabb(&self) -> Aabb {
+        self.box_bound().shape_box
+    }
+
+    /// What the broad phase bounds this shape by: a box containing it, and a segment swept
+    /// by a radius containing it (a capsule: itself; a polytope: its bounding sphere).
+    #[inline]
+    pub(crate) fn box_bound(&self) -> LinkBound {
+        match self {
+            Self::Capsule(c) => LinkBound {
+                a: c.a,
+                b: c.b,
+                shape_box: Aabb::of_segment(&c.a, &c.b).loosened(c.radius),
+                radius: c.radius,
+            },
+            Self::Polytope(p) => {
+                let (center, radius) = p.bounding_sphere();
+                let vertices = p.model().points().iter().map(|v| p.pose() * v);
+                let shape_box = vertices
+                    .fold(Aabb::EMPTY, |b, v| b.merged(&Aabb::point(&v)))
+                    .loosened(p.total_radius());
+                LinkBound {
+                    a: center,
+                    b: center,
+                    shape_box,
+                    radius,
+                }
+            }
+        }
+    }
+
+    /// A point of the shape (the capsule's first end, the polytope's centre).
+    pub(crate) fn bounding_point(&self) -> Point3<f64> {
+        match self {
+            Self::Capsule(c) => c.a,
+            Self::Polytope(p) => p.bounding_sphere().0,
+        }
+    }
+
     /// A lower bound on the distance from this shape to a ball of `radius` around
     /// `center` (for culling pairs before an exact query).
     #[inline]
@@ -163,5 +206,36 @@ impl From<Capsule> for LinkShape {
 impl From<LinkPolytope> for LinkShape {
     fn from(p: LinkPolytope) -> Self {
         Self::Polytope(p)
+    }
+}
+
+/// The broad phase's view of a link: a box containing it, and a segment `a`–`b` swept by
+/// `radius` containing it, with a lower bound on its distance to a box.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct LinkBound {
+    a: Point3<f64>,
+    b: Point3<f64>,
+    shape_box: Aabb,
+    radius: f64,
+}
+
+impl LinkBound {
+    /// A lower bound on the *signed* distance from the link to an obstacle inside `aabb`
+    /// (`+∞` for the empty box): the larger of the boxes' gap and the swept segment's
+    /// separating-axis gap ([`Aabb::segment_lower_bound`]) less its radius. While that is
+    /// positive the two are apart and it bounds the distance; once it is not, the link may
+    /// be deep inside a solid obstacle and nothing bounds the (negative) distance: `−∞`.
+    #[inline]
+    pub fn box_lower_bound(&self, aabb: &Aabb) -> f64 {
+        let by_box = aabb.gap(&self.shape_box);
+        let by_axis =
+            aabb.segment_lower_bound(&self.a, &self.b, &Aabb::of_segment(&self.a, &self.b))
+                - self.radius;
+        let lower = by_box.max(by_axis);
+        if lower > 0.0 {
+            lower
+        } else {
+            f64::NEG_INFINITY
+        }
     }
 }

@@ -458,6 +458,16 @@ impl LinkPolytope {
         self.radius + self.model.margin
     }
 
+    /// The same polytope with its model's [`margin`](ConvexModel::margin) set (a simplified
+    /// hull read back from data); the model must not be shared yet.
+    #[cfg(feature = "serde")]
+    pub(crate) fn with_model_margin(mut self, margin: f64) -> Self {
+        if let Some(model) = Arc::get_mut(&mut self.model) {
+            model.margin = margin;
+        }
+        self
+    }
+
     /// The same polytope grown by `radius`: every point within `radius` of it.
     pub fn with_radius(mut self, radius: f64) -> Self {
         self.radius = radius;

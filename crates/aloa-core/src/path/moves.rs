@@ -2,7 +2,7 @@
 //! a robot program's sequence of linear moves.
 //!
 //! Move `i` goes from waypoint `i − 1` (the start point for the first) to waypoint `i` in
-//! `durations[i]` seconds on the quintic time law ([`quintic`](super::quintic::quintic)),
+//! `durations[i]` seconds on the quintic time law ([`quintic`](super::quintic::quintic())),
 //! so the tip arrives at each waypoint at its time, at rest, with zero acceleration: the
 //! moves join C² in time. A waypoint equal to the previous one holds still for its move's
 //! duration; [`MoveSequence::line`] and [`MoveSequence::hold`] are the one-move cases.
@@ -16,6 +16,7 @@ use nalgebra::{Point3, Vector3};
 
 /// Straight moves through waypoints. See the module documentation.
 #[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct MoveSequence {
     /// The start (the origin) and the waypoints, offsets from the start point (m).
     points: Vec<Vector3<f64>>,

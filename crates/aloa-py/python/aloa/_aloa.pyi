@@ -26,6 +26,7 @@ StatusName = Literal[
     "barrier_relaxed",
     "limit_recovery",
 ]
+STEP_STATUSES: list[StatusName]
 QpStatusName = Literal["solved", "max_iterations", "max_time", "infeasible", "numerical_error"]
 
 class AloaError(Exception):
@@ -75,6 +76,9 @@ class RunSettings(TypedDict, total=False):
     on_failure: Literal["relax", "brake"]  # on an unsolved QP: relax tracking, or brake ("relax")
     relax_weight: float  # weight of the tracking residual in the relaxed QP (1e6)
     deadline_us: float  # time budget of one step, us (inf: none) (inf)
+    max_rows: int  # most obstacle rows per QP, each link's nearest first (64)
+    pairs_per_cloud: int  # pairs of one link with one point cloud (1)
+    cluster_radius: float  # least distance between one link's cloud points, m (0.05)
     barrier_rate: float  # cbf: how fast a pair's braking margin may shrink, 1/s (10)
     brake_fraction: float  # cbf: share of the acceleration limits braking plans with (0.5)
     barrier_margin: float  # cbf: distance kept above d_inner, m (0.001)
@@ -249,10 +253,21 @@ class Obstacle:
     def capsule(a: npt.ArrayLike, b: npt.ArrayLike, radius: float) -> Capsule: ...
     @staticmethod
     def convex_hull(points: npt.ArrayLike) -> ConvexHull: ...
+    @staticmethod
+    def points(
+        points: npt.ArrayLike,
+        radius: float | None = None,
+        capacity: int | None = None,
+        pose: npt.ArrayLike | None = None,
+    ) -> PointCloud:
+        """A point cloud, (k, 3) with k >= 0: a ball of radius (default 0) around each point, in
+        the frame placed by pose; room for capacity points (default k)."""
     @property
     def kind(
         self,
-    ) -> Literal["point", "segment", "window", "sphere", "box", "capsule", "convex_hull"]: ...
+    ) -> Literal[
+        "point", "segment", "window", "sphere", "box", "capsule", "convex_hull", "points"
+    ]: ...
     @property
     def velocity(self) -> tuple[_F, _F]: ...
     @property
@@ -311,6 +326,18 @@ class ConvexHull(Obstacle):
     def __new__(cls, points: npt.ArrayLike) -> Self: ...
 
 @final
+class PointCloud(Obstacle):
+    """A ball of ``radius`` around each of ``points`` (k, 3), in the frame placed by ``pose``."""
+
+    def __new__(
+        cls,
+        points: npt.ArrayLike,
+        radius: float | None = None,
+        capacity: int | None = None,
+        pose: npt.ArrayLike | None = None,
+    ) -> Self: ...
+
+@final
 class Pair:
     """One link-obstacle pair; link_point - obstacle_point = distance * normal."""
 
@@ -320,6 +347,9 @@ class Pair:
     def link_name(self) -> str: ...
     @property
     def obstacle(self) -> int: ...
+    @property
+    def point(self) -> int | None:
+        """For a point cloud, the point's index (in the order given); else None."""
     @property
     def distance(self) -> float: ...
     @property
@@ -340,6 +370,8 @@ class Scene:
     @property
     def obstacles(self) -> list[Obstacle]: ...
     def set_pose(self, index: int, pose: npt.ArrayLike) -> None: ...
+    def set_points(self, index: int, points: npt.ArrayLike) -> None:
+        """New points (k, 3) for point cloud `index`, in the cloud's frame."""
     def set_velocity(
         self, index: int, linear: npt.ArrayLike, angular: npt.ArrayLike | None = None
     ) -> None: ...
@@ -401,6 +433,7 @@ class Controller:
     @property
     def scene(self) -> Scene: ...
     def set_obstacle_pose(self, index: int, pose: npt.ArrayLike) -> None: ...
+    def set_obstacle_points(self, index: int, points: npt.ArrayLike) -> None: ...
     def reset(self) -> None: ...
 
 @final
@@ -419,6 +452,12 @@ class QpResult:
     def residual(self) -> float: ...
     @property
     def solver(self) -> SolverName: ...
+
+def _robot_from_state(state: bytes) -> Robot:
+    """Rebuilds a pickled Robot."""
+
+def _path_from_state(kind: str, state: bytes) -> Path:
+    """Rebuilds a pickled Path."""
 
 def solve_qp(
     Q: npt.ArrayLike,
@@ -667,9 +706,16 @@ def run_campaign(
     start_clearance: float | None = None,
     progress: Callable[[int, int], object] | None = None,
     solver: SolverName | None = None,
+    workers: int | None = None,
+    scene_range: tuple[int, int] | None = None,
     **settings: Any,
 ) -> dict[str, Any]:
     """A randomised campaign (see ``aloa.campaign``, which adds the progress bar)."""
+
+def campaign_table(
+    schemes: Sequence[str], paths: Sequence[str], runs: list[dict[str, Any]], d_inner: float
+) -> dict[str, Any]:
+    """The table of run records gathered from a campaign's batches."""
 
 @final
 class Scenario:
