@@ -126,11 +126,13 @@ def test_path_samples_beyond_memory_raise_memory_error():
 
 
 def test_controllers_beyond_the_limit_raise_memory_error():
-    # 4 links x 3000 points: 12 000 rows, a 2.3 GiB dense KKT system.
+    # 4 links x 3000 points with the row cap lifted to 12 000 rows: a 2.2 GiB dense KKT
+    # system (the default cap, 64 rows, keeps any scene small).
     out = expect_memory_error(
         """aloa.Controller(
                 aloa.Robot.pa10(),
                 aloa.Scene([aloa.Obstacle.point([0.5 + 1e-3 * i, 0.0, 0.0]) for i in range(3000)]),
+                max_rows=12000,
             )"""
     )
     assert "12000 rows" in out
@@ -201,7 +203,7 @@ def fire():
     sent["t"] = time.perf_counter()
     os.kill(os.getpid(), signal.SIGINT)
 step = time.perf_counter()
-slow = dict(scheme="aloa", polish=False, max_iter=200_000)
+slow = dict(scheme="aloa", polish=False, max_iter=200_000, max_rows=4000)
 ctrl = aloa.Controller(robot, scene, **slow)
 ctrl.step(robot.q0, dq0, robot.tip_position(robot.q0) + [0.01, 0, 0], np.zeros(3), np.zeros(3))
 one_step = time.perf_counter() - step
@@ -423,11 +425,13 @@ def test_cbf_steps_past_a_limit_report_a_finite_residual(pa10, solver):
 
 def test_controllers_with_many_potential_rows_warn(pa10):
     points = [aloa.Obstacle.point([0.5 + 1e-3 * i, 0.3, 0.0]) for i in range(130)]
+    # Under the default row cap (64) no scene warns; lifted, 4 links x 130 points do.
     with pytest.warns(aloa.PerformanceWarning, match="520 obstacle rows"):
-        aloa.Controller(pa10, aloa.Scene(points))
+        aloa.Controller(pa10, aloa.Scene(points), max_rows=1000)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        aloa.Controller(pa10, aloa.Scene(points[:100]))
+        aloa.Controller(pa10, aloa.Scene(points[:100]), max_rows=1000)
+        aloa.Controller(pa10, aloa.Scene(points))
         aloa.simulate(pa10, aloa.Scene.paper("window"), duration=0.05, dt=0.01)
 
 
