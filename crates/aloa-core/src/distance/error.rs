@@ -58,6 +58,13 @@ pub enum SceneError {
         /// Index of the obstacle in the scene.
         obstacle: usize,
     },
+    /// A pose whose rotation is not one: its quaternion's norm is not 1 (a zero quaternion,
+    /// or one whose normalisation overflowed).
+    #[error("obstacle pose rotation is not a rotation: its quaternion has norm {norm:e}, not 1")]
+    NotARotation {
+        /// The quaternion's norm.
+        norm: f64,
+    },
     /// [`Scene::set_points`](super::Scene::set_points) on an obstacle that is not a point
     /// cloud.
     #[error("obstacle {obstacle} is not a point cloud")]
