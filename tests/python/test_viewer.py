@@ -179,11 +179,16 @@ def test_distance_colours_run_from_red_to_green():
 
 
 def test_a_run_gone_non_finite_is_drawn_and_said_not_raised(tmp_path, pa10):
-    """dt = 1e300 overflows the state: the figure and the export still come out, the arm
-    keeps its last finite pose, and the figure says what happened."""
+    """A start at 1e308 rad/s overflows the state: the figure and the export still come
+    out, the arm keeps its last finite pose, and the figure says what happened."""
     # The paper's scheme overflows there (cbf's viable bounds keep even this state finite).
     traj = aloa.simulate(
-        pa10, aloa.Scene.paper("window"), scheme="aloa", dt=1e300, duration=1e300
+        pa10,
+        aloa.Scene.paper("window"),
+        scheme="aloa",
+        dt=1.0,
+        duration=5.0,
+        dq0=np.full(8, 1e308),
     )
     assert not np.isfinite(traj.q).all()
     with warnings.catch_warnings():
@@ -193,8 +198,12 @@ def test_a_run_gone_non_finite_is_drawn_and_said_not_raised(tmp_path, pa10):
     viewer.export_html(traj, tmp_path / "inf.html")
     with viewer.view(traj, port=0, block=False, verbose=False) as v:
         v.show(len(traj) - 1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # matplotlib: axes collapse on inf
+        aloa.plot.animate(traj, tmp_path / "inf.gif", fps=2)
+    assert (tmp_path / "inf.gif").stat().st_size > 0
     with pytest.raises(ValueError, match=r"^traj: .* frames"):
-        aloa.plot.animate(traj, tmp_path / "inf.gif")
+        aloa.plot.animate(traj, tmp_path / "long.gif", fps=240, speed=1e-6)
 
 
 def test_link_shapes_listed_by_the_robot_keep_their_world_placement():

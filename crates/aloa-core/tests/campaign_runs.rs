@@ -188,7 +188,9 @@ fn run_parallel_gives_the_serial_records_in_the_serial_order() {
 #[test]
 fn run_parallel_stops_when_asked_and_keeps_what_finished() {
     let c = Campaign::new(spec(8, 2)).unwrap();
+    let mut seen = 0;
     let mut stop_at_three = |done: usize, _total: usize| {
+        seen = done;
         if done >= 3 {
             std::ops::ControlFlow::Break(())
         } else {
@@ -197,8 +199,14 @@ fn run_parallel_stops_when_asked_and_keeps_what_finished() {
     };
     let r = c.run_parallel(2, Some(&mut stop_at_three)).unwrap();
     assert!(r.interrupted);
-    // The runs under way when it stopped finish too: at most one more per worker.
-    assert!((3..=5).contains(&r.outcomes.len()), "{}", r.outcomes.len());
+    // Progress is polled, so more than three may be done when it stops; the runs under way
+    // then finish too: at most one more per worker than the count the stop saw.
+    let kept = r.outcomes.len();
+    assert!(
+        seen >= 3 && (seen..=seen + 2).contains(&kept),
+        "{kept} kept, {seen} seen"
+    );
+    assert!(kept < 16, "a stop keeps the rest from starting");
     // Each kept run is the serial record of the same (scene, scheme), in order.
     let schemes = &c.spec().schemes;
     let order = |o: &aloa_core::RunOutcome| {

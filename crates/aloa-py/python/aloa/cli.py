@@ -441,16 +441,19 @@ def campaign_command(args: argparse.Namespace) -> int:
     _atomic.write_text(os.path.join(args.out, "campaign.json"), json.dumps(finite_json(record)))
     files = ["campaign.md", "campaign.json"]
     notes = []
-    try:
-        from . import campaign_data
+    # A physics campaign's records are MuJoCo verdicts, not the kinematic run records the
+    # Parquet table holds: its campaign.json keeps them.
+    if args.physics is None:
+        try:
+            from . import campaign_data
 
-        campaign_data.write_parquet(result, os.path.join(args.out, "campaign.parquet"))
-        files.append("campaign.parquet")
-        if args.plot:
-            campaign_data.plot_min_distances(result, os.path.join(args.out, "campaign.png"))
-            files.append("campaign.png")
-    except ImportError as e:
-        notes.append(f"skipped: {e}")
+            campaign_data.write_parquet(result, os.path.join(args.out, "campaign.parquet"))
+            files.append("campaign.parquet")
+            if args.plot:
+                campaign_data.plot_min_distances(result, os.path.join(args.out, "campaign.png"))
+                files.append("campaign.png")
+        except ImportError as e:
+            notes.append(f"skipped: {e}")
     _atomic.write_text(
         os.path.join(args.out, SUMMARY),
         json.dumps(
