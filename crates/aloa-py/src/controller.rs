@@ -7,7 +7,6 @@ use crate::robot::PyRobot;
 use crate::scene::{isometry, PyScene};
 use crate::settings::{settings_dict, settings_from};
 use aloa_core::{Controller, ControllerSettings, StepOutput};
-use nalgebra::Vector3;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -249,17 +248,7 @@ impl PyController {
         linear: &Bound<'_, PyAny>,
         angular: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        let linear = vector3(linear, "linear")?;
-        let angular = match angular {
-            Some(a) if !a.is_none() => vector3(a, "angular")?,
-            _ => Vector3::zeros(),
-        };
-        guard(|| {
-            self.inner
-                .scene_mut()
-                .set_velocity(index, linear, angular)
-                .map_err(from_scene)
-        })
+        crate::scene::set_velocity_of(self.inner.scene_mut(), index, linear, angular)
     }
 
     /// Sets the acceleration of obstacle `index`'s frame (linear and angular, world
@@ -271,17 +260,7 @@ impl PyController {
         linear: &Bound<'_, PyAny>,
         angular: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        let linear = vector3(linear, "linear")?;
-        let angular = match angular {
-            Some(a) if !a.is_none() => vector3(a, "angular")?,
-            _ => Vector3::zeros(),
-        };
-        guard(|| {
-            self.inner
-                .scene_mut()
-                .set_acceleration(index, linear, angular)
-                .map_err(from_scene)
-        })
+        crate::scene::set_acceleration_of(self.inner.scene_mut(), index, linear, angular)
     }
 
     /// Forgets the solver's warm start (e.g. after a jump in the state).

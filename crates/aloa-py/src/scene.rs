@@ -163,6 +163,48 @@ fn make_point_cloud(
     guard(|| made(Obstacle::point_cloud_with_capacity(p, r, capacity, pose)))
 }
 
+/// A frame's motion from Python: `linear` and an optional `angular` (zero), both 3-vectors.
+fn motion_args(
+    linear: &Bound<'_, PyAny>,
+    angular: Option<&Bound<'_, PyAny>>,
+) -> PyResult<(Vector3<f64>, Vector3<f64>)> {
+    let angular = match angular {
+        Some(a) if !a.is_none() => vector3(a, "angular")?,
+        _ => Vector3::zeros(),
+    };
+    Ok((vector3(linear, "linear")?, angular))
+}
+
+/// `Scene.set_velocity` (and `Controller.set_obstacle_velocity`) on `scene`.
+pub fn set_velocity_of(
+    scene: &mut Scene,
+    index: usize,
+    linear: &Bound<'_, PyAny>,
+    angular: Option<&Bound<'_, PyAny>>,
+) -> PyResult<()> {
+    let (linear, angular) = motion_args(linear, angular)?;
+    guard(|| {
+        scene
+            .set_velocity(index, linear, angular)
+            .map_err(from_scene)
+    })
+}
+
+/// `Scene.set_acceleration` (and `Controller.set_obstacle_acceleration`) on `scene`.
+pub fn set_acceleration_of(
+    scene: &mut Scene,
+    index: usize,
+    linear: &Bound<'_, PyAny>,
+    angular: Option<&Bound<'_, PyAny>>,
+) -> PyResult<()> {
+    let (linear, angular) = motion_args(linear, angular)?;
+    guard(|| {
+        scene
+            .set_acceleration(index, linear, angular)
+            .map_err(from_scene)
+    })
+}
+
 /// [`Scene::set_points`] with the GIL released (a large cloud takes milliseconds).
 pub fn set_points_detached(
     py: Python<'_>,
@@ -552,16 +594,7 @@ impl PyScene {
         linear: &Bound<'_, PyAny>,
         angular: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        let linear = vector3(linear, "linear")?;
-        let angular = match angular {
-            Some(a) if !a.is_none() => vector3(a, "angular")?,
-            _ => Vector3::zeros(),
-        };
-        guard(|| {
-            self.inner
-                .set_velocity(index, linear, angular)
-                .map_err(from_scene)
-        })
+        set_velocity_of(&mut self.inner, index, linear, angular)
     }
 
     /// Sets the acceleration of obstacle `index`'s frame: of its origin (m/s²) and angular
@@ -573,16 +606,7 @@ impl PyScene {
         linear: &Bound<'_, PyAny>,
         angular: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        let linear = vector3(linear, "linear")?;
-        let angular = match angular {
-            Some(a) if !a.is_none() => vector3(a, "angular")?,
-            _ => Vector3::zeros(),
-        };
-        guard(|| {
-            self.inner
-                .set_acceleration(index, linear, angular)
-                .map_err(from_scene)
-        })
+        set_acceleration_of(&mut self.inner, index, linear, angular)
     }
 
     /// Every link–obstacle pair closer than `cutoff` (default: all of them), link-major.
