@@ -22,6 +22,8 @@ use parry3d_f64::bounding_volume::Aabb as ParryAabb;
 use parry3d_f64::math::Vector as PVec;
 use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy};
 use std::hint::black_box;
+// The campaign's own splitmix64: the same deterministic inputs every run.
+use aloa_core::campaign::rng::SplitMix64 as Rng;
 
 type State = (Vec<f64>, Vec<f64>, PathPoint);
 
@@ -54,21 +56,6 @@ fn fig3() -> (Vec<State>, Vec<[Point3<f64>; 2]>) {
     (states, segments)
 }
 
-/// A small deterministic generator (splitmix64).
-struct Rng(u64);
-impl Rng {
-    fn unit(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-}
-
 fn segment_point(a: &Point3<f64>, b: &Point3<f64>, p: &Point3<f64>) -> f64 {
     let ab = b - a;
     let t = ((p - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
@@ -77,7 +64,7 @@ fn segment_point(a: &Point3<f64>, b: &Point3<f64>, p: &Point3<f64>) -> f64 {
 
 /// The window and `n − 1` spheres of radius 2 cm away from the fig3 motion.
 fn scattered(n: usize, motion: &[[Point3<f64>; 2]]) -> Scene {
-    let mut rng = Rng(n as u64);
+    let mut rng = Rng::new(n as u64);
     let mut obstacles = vec![Scene::paper_window().obstacles()[0].clone()];
     while obstacles.len() < n {
         let c = Point3::new(
@@ -151,7 +138,7 @@ fn scale_step(c: &mut Criterion) {
 
 /// A cloud of `n` points around the window (a camera frame of its frame and the wall).
 fn frame(n: usize, seed: u64) -> Vec<Point3<f64>> {
-    let mut rng = Rng(seed);
+    let mut rng = Rng::new(seed);
     let edges = window_points(n / 2);
     let wall = (0..n - n / 2).map(|_| {
         Point3::new(

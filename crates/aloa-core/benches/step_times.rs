@@ -32,6 +32,8 @@ use aloa_core::{
     PathPoint, PcSettings, PcSolver, PlanarCurve, Robot, Scene, Scheme, SCENARIOS,
 };
 use nalgebra::{Point3, Vector3};
+// The campaign's own splitmix64: the same deterministic inputs every run.
+use aloa_core::campaign::rng::SplitMix64 as Rng;
 
 const PASSES: usize = 3;
 
@@ -72,21 +74,6 @@ const URDF_ARMS: [(&str, &str, Option<&str>, &str); 9] = [
         "gripper_link",
     ),
 ];
-
-/// splitmix64, for the hostile starts.
-struct Rng(u64);
-impl Rng {
-    fn unit(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-}
 
 /// One controller run to replay: the robot, scene, settings, start state, path.
 struct Run {
@@ -194,7 +181,7 @@ fn hostile_runs(name: &str, robot: &Robot, seed: u64, scheme: Scheme) -> Vec<Run
         .iter()
         .enumerate()
     {
-        let mut rng = Rng(seed.wrapping_mul(31).wrapping_add(v as u64));
+        let mut rng = Rng::new(seed.wrapping_mul(31).wrapping_add(v as u64));
         let lim = robot.limits();
         let n = robot.dof();
         // Inside the limits (±π for an unlimited joint), away from their ends.
