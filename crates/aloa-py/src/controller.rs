@@ -248,7 +248,13 @@ impl PyController {
         linear: &Bound<'_, PyAny>,
         angular: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        crate::scene::set_velocity_of(self.inner.scene_mut(), index, linear, angular)
+        crate::scene::set_motion_of(
+            self.inner.scene_mut(),
+            aloa_core::distance::Scene::set_velocity,
+            index,
+            linear,
+            angular,
+        )
     }
 
     /// Sets the acceleration of obstacle `index`'s frame (linear and angular, world
@@ -260,7 +266,13 @@ impl PyController {
         linear: &Bound<'_, PyAny>,
         angular: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        crate::scene::set_acceleration_of(self.inner.scene_mut(), index, linear, angular)
+        crate::scene::set_motion_of(
+            self.inner.scene_mut(),
+            aloa_core::distance::Scene::set_acceleration,
+            index,
+            linear,
+            angular,
+        )
     }
 
     /// Forgets the solver's warm start (e.g. after a jump in the state).

@@ -163,46 +163,26 @@ fn make_point_cloud(
     guard(|| made(Obstacle::point_cloud_with_capacity(p, r, capacity, pose)))
 }
 
-/// A frame's motion from Python: `linear` and an optional `angular` (zero), both 3-vectors.
-fn motion_args(
+/// A scene's setter of an obstacle frame's motion: [`Scene::set_velocity`] or
+/// [`Scene::set_acceleration`].
+pub type MotionSetter =
+    fn(&mut Scene, usize, Vector3<f64>, Vector3<f64>) -> Result<(), aloa_core::SceneError>;
+
+/// `Scene.set_velocity` / `set_acceleration` (and the `Controller`'s `set_obstacle_*`) on
+/// `scene`: `linear` and an optional `angular` (zero), both 3-vectors, given to `set`.
+pub fn set_motion_of(
+    scene: &mut Scene,
+    set: MotionSetter,
+    index: usize,
     linear: &Bound<'_, PyAny>,
     angular: Option<&Bound<'_, PyAny>>,
-) -> PyResult<(Vector3<f64>, Vector3<f64>)> {
+) -> PyResult<()> {
+    let linear = vector3(linear, "linear")?;
     let angular = match angular {
         Some(a) if !a.is_none() => vector3(a, "angular")?,
         _ => Vector3::zeros(),
     };
-    Ok((vector3(linear, "linear")?, angular))
-}
-
-/// `Scene.set_velocity` (and `Controller.set_obstacle_velocity`) on `scene`.
-pub fn set_velocity_of(
-    scene: &mut Scene,
-    index: usize,
-    linear: &Bound<'_, PyAny>,
-    angular: Option<&Bound<'_, PyAny>>,
-) -> PyResult<()> {
-    let (linear, angular) = motion_args(linear, angular)?;
-    guard(|| {
-        scene
-            .set_velocity(index, linear, angular)
-            .map_err(from_scene)
-    })
-}
-
-/// `Scene.set_acceleration` (and `Controller.set_obstacle_acceleration`) on `scene`.
-pub fn set_acceleration_of(
-    scene: &mut Scene,
-    index: usize,
-    linear: &Bound<'_, PyAny>,
-    angular: Option<&Bound<'_, PyAny>>,
-) -> PyResult<()> {
-    let (linear, angular) = motion_args(linear, angular)?;
-    guard(|| {
-        scene
-            .set_acceleration(index, linear, angular)
-            .map_err(from_scene)
-    })
+    guard(|| set(scene, index, linear, angular).map_err(from_scene))
 }
 
 /// [`Scene::set_points`] with the GIL released (a large cloud takes milliseconds).
@@ -594,7 +574,7 @@ impl PyScene {
         linear: &Bound<'_, PyAny>,
         angular: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        set_velocity_of(&mut self.inner, index, linear, angular)
+        set_motion_of(&mut self.inner, Scene::set_velocity, index, linear, angular)
     }
 
     /// Sets the acceleration of obstacle `index`'s frame: of its origin (m/s²) and angular
@@ -606,7 +586,13 @@ impl PyScene {
         linear: &Bound<'_, PyAny>,
         angular: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        set_acceleration_of(&mut self.inner, index, linear, angular)
+        set_motion_of(
+            &mut self.inner,
+            Scene::set_acceleration,
+            index,
+            linear,
+            angular,
+        )
     }
 
     /// Every link–obstacle pair closer than `cutoff` (default: all of them), link-major.
