@@ -66,7 +66,7 @@
 //! up to the controller's cap on rows (`max_rows`); what the cap keeps when a scene has
 //! more pairs than it allows is in [`selection`](crate::distance::selection).
 
-use super::braking::{braking_distance, min_accel_to_stop_above};
+use super::braking::{admits_above_with_room, braking_distance, min_accel_to_stop_above};
 use super::distance_dynamics::DistanceRate;
 use super::settings::CbfSettings;
 
@@ -117,11 +117,11 @@ pub fn barrier_threshold(
     authority: f64,
     dt: f64,
 ) -> BarrierBound {
-    let brake = (settings.brake_fraction * authority).max(MIN_BRAKE);
+    let brake = braking_deceleration(settings, authority);
     let e = rate.distance - d_safe;
     let v = rate.rate;
-    let margin = e - braking_distance(-v, brake, dt);
-    let keep = (1.0 - settings.barrier_rate * dt).max(0.0);
+    let margin = braking_aware_margin(d_safe, rate, brake, dt);
+    let keep = kept_share(settings, dt);
     // h(e', v') ≥ keep·h: the next state must stop above the floor keep·h, in e's units.
     // Never more than the pair's authority: from h ≥ 0 braking at ā ≤ it already meets the
     // condition (the bound is a no-op there); from h < 0 (a start inside the margin, or after
@@ -135,4 +135,44 @@ pub fn barrier_threshold(
         brake,
         margin,
     }
+}
+
+/// `ā = max(κ·authority, MIN_BRAKE)` (m/s²): the braking deceleration a pair plans with
+/// (module documentation), `authority = Σ|g_i|·A_i`.
+pub fn braking_deceleration(settings: &CbfSettings, authority: f64) -> f64 {
+    (settings.brake_fraction * authority).max(MIN_BRAKE)
+}
+
+/// The braking-aware margin `h = (d − d_safe) − D(max(−ḋ, 0))` (m) at the braking
+/// deceleration `brake` ([`braking_deceleration`]).
+pub fn braking_aware_margin(d_safe: f64, rate: &DistanceRate, brake: f64, dt: f64) -> f64 {
+    (rate.distance - d_safe) - braking_distance(-rate.rate, brake, dt)
+}
+
+/// `1 − γ·dt` (at least 0): the share of the margin `h` the next sample must keep.
+fn kept_share(settings: &CbfSettings, dt: f64) -> f64 {
+    (1.0 - settings.barrier_rate * dt).max(0.0)
+}
+
+/// `true` if `d̈ = accel` is sure to meet the pair's condition, rounding included — then so
+/// does every larger `d̈`, and [`barrier_threshold`]'s `min_accel` is at most `accel`. With
+/// `accel` the least `d̈` the joint bounds allow, the pair's row cannot bind, and this
+/// cheap test (no root) spares its closed form; `false` says nothing.
+///
+/// # Arguments
+/// As [`barrier_threshold`], with the pair's braking deceleration `brake`
+/// ([`braking_deceleration`]) and margin `margin` ([`braking_aware_margin`]) in place of
+/// its authority.
+pub fn condition_met_by(
+    settings: &CbfSettings,
+    d_safe: f64,
+    rate: &DistanceRate,
+    brake: f64,
+    margin: f64,
+    dt: f64,
+    accel: f64,
+) -> bool {
+    let e = rate.distance - d_safe;
+    let floor = kept_share(settings, dt) * margin;
+    admits_above_with_room(e, rate.rate, floor, brake, dt, accel)
 }

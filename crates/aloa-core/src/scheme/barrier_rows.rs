@@ -6,7 +6,9 @@
 //! `−g·ddq ≤ bias − a*`, keyed like eq. 4/5's rows ([`pair_key`]).
 
 use super::assemble::StepInput;
-use super::barrier::barrier_threshold;
+use super::barrier::{
+    barrier_threshold, braking_aware_margin, braking_deceleration, condition_met_by,
+};
 use super::distance_dynamics::distance_dynamics;
 use super::obstacle::pair_key;
 use super::settings::CbfSettings;
@@ -102,8 +104,15 @@ pub fn push_barrier_rows(
             authority += g.abs() * limits.ddq_max[i].min(-limits.ddq_min[i]);
             lowest += (g * lower[i]).min(g * upper[i]);
         }
+        let brake = braking_deceleration(settings, authority);
+        let margin = braking_aware_margin(d_safe, &rate, brake, dt);
+        summary.min_margin = summary.min_margin.min(margin);
+        // Most pairs are far: a cheap sufficient test first, the closed form only if it
+        // fails (the same rows either way).
+        if condition_met_by(settings, d_safe, &rate, brake, margin, dt, lowest) {
+            continue; // cannot bind within the bounds
+        }
         let bound = barrier_threshold(settings, d_safe, &rate, authority, dt);
-        summary.min_margin = summary.min_margin.min(bound.margin);
         if lowest >= bound.min_accel {
             continue; // cannot bind within the bounds
         }

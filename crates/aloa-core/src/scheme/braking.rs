@@ -53,10 +53,24 @@ pub fn braking_distance(speed: f64, decel: f64, dt: f64) -> f64 {
     if !u.is_finite() {
         return f64::INFINITY;
     }
-    let m = u.floor();
+    let m = floor_non_negative(u);
     let f = u - m;
     // (A dt²/2)(m² + 2mf + f) = v²/(2A) + (A dt²/2) f (1 − f)
     0.5 * decel * dt * dt * (m * m + 2.0 * m * f + f)
+}
+
+/// `⌊u⌋` of `u ≥ 0` (or `∞`, NaN), bit for bit as [`f64::floor`], without the library call
+/// that `floor` compiles to on a baseline x86-64 target (no SSE4.1): the hot path calls it
+/// per joint and per pair every step. Below 2⁵² the truncating conversion is the floor;
+/// from there on every `f64` is a whole number (and `∞`, NaN stay as they are).
+#[inline]
+fn floor_non_negative(u: f64) -> f64 {
+    debug_assert!(u >= 0.0 || u.is_nan());
+    if u < 4_503_599_627_370_496.0 {
+        (u as u64) as f64
+    } else {
+        u
+    }
 }
 
 /// The largest acceleration `a` (held for `dt`) after which the state `(x', v')` can still
@@ -87,8 +101,7 @@ pub fn max_accel_to_stop_below(x: f64, v: f64, ceiling: f64, decel: f64, dt: f64
         return f64::INFINITY;
     }
     // The m with m(m + 1) ≤ k < (m + 1)(m + 2), corrected for rounding of the root.
-    let mut m = ((1.0 + 4.0 * k).sqrt() - 1.0) * 0.5;
-    m = m.floor().max(0.0);
+    let mut m = floor_non_negative((((1.0 + 4.0 * k).sqrt() - 1.0) * 0.5).max(0.0));
     if m * (m + 1.0) > k {
         m -= 1.0;
     } else if (m + 1.0) * (m + 2.0) <= k {
@@ -98,11 +111,54 @@ pub fn max_accel_to_stop_below(x: f64, v: f64, ceiling: f64, decel: f64, dt: f64
     decel * (m + f) - v / dt
 }
 
+/// `true` if [`max_accel_to_stop_below`]`(x, v, ceiling, decel, dt)` is sure to return at
+/// least `a`, rounding included: a cheap sufficient test (two divisions, no root) that lets
+/// a caller who only needs `min(a, that edge)` skip the closed form when the ceiling is far.
+/// `false` says nothing. The callers (the viable bounds, the null-space reference, the
+/// barrier rows) then get the same bits as with the closed form.
+///
+/// It checks the condition `x' + D(max(v', 0)) ≤ ceiling` at `a + δ` with `D` bounded above
+/// by `v'²/(2·decel) + decel·dt²/8` (module documentation). The condition is monotone in
+/// the acceleration, so it then holds at every acceleration up to `a + δ`, and the exact
+/// edge is at least `a + δ`. The closed form's rounding error is below
+/// `10ε·(decel + |v|/dt + (|ceiling| + |x| + |v|dt)/dt²)` (`ε` the machine epsilon: each of its
+/// terms is of that size, `decel·√k` included by `√(2gA)/dt ≤ g/dt² + A/2`), and `δ` is
+/// 10⁻⁹ of that sum, so the closed form returns more than `a`. The test's own rounding is
+/// covered by a relative slack of 10⁻¹². A non-finite input, `decel ≤ 0` or `dt ≤ 0` give
+/// `false`, except a ceiling of `+∞` (the edge is then `+∞`).
+pub fn admits_with_room(x: f64, v: f64, ceiling: f64, decel: f64, dt: f64, a: f64) -> bool {
+    if !(decel > 0.0 && dt > 0.0) {
+        return false;
+    }
+    if ceiling == f64::INFINITY {
+        return !a.is_nan();
+    }
+    let inv_dt = 1.0 / dt;
+    let sizes = (ceiling.abs() + x.abs() + v.abs() * dt) * inv_dt * inv_dt;
+    let room = 1e-9 * (1.0 + a.abs() + decel + v.abs() * inv_dt + sizes);
+    let a = a + room;
+    let v_next = (v + a * dt).max(0.0);
+    let braking = if v_next > 0.0 {
+        v_next * v_next * (0.5 / decel) + 0.125 * decel * dt * dt
+    } else {
+        0.0
+    };
+    let (coast, push) = (v * dt, 0.5 * a * dt * dt);
+    let rounding = 1e-12 * (x.abs() + coast.abs() + push.abs() + braking + ceiling.abs());
+    x + coast + push + braking + rounding <= ceiling
+}
+
 /// The smallest acceleration `a` (held for `dt`) after which the state `(x', v')` can still
 /// stop at or above `floor` by braking at `accel`: `x' − D(max(−v', 0)) ≥ floor`. The mirror
 /// image of [`max_accel_to_stop_below`]; every larger `a` qualifies too.
 pub fn min_accel_to_stop_above(x: f64, v: f64, floor: f64, accel: f64, dt: f64) -> f64 {
     -max_accel_to_stop_below(-x, -v, -floor, accel, dt)
+}
+
+/// `true` if [`min_accel_to_stop_above`]`(x, v, floor, accel, dt)` is sure to return at most
+/// `a`, rounding included: the mirror image of [`admits_with_room`].
+pub fn admits_above_with_room(x: f64, v: f64, floor: f64, accel: f64, dt: f64, a: f64) -> bool {
+    admits_with_room(-x, -v, -floor, accel, dt, -a)
 }
 
 /// `x − D(max(−v, 0))`: where the coordinate stops if it brakes at `accel` from now on, for

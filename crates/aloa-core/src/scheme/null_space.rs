@@ -12,7 +12,9 @@
 //! limits, and holds a posture (`k_p`). The clamp makes the redundant joints start braking
 //! early and gently before a limit, where the hard viable bounds would stop them late.
 
-use super::braking::{max_accel_to_stop_below, min_accel_to_stop_above};
+use super::braking::{
+    admits_above_with_room, admits_with_room, max_accel_to_stop_below, min_accel_to_stop_above,
+};
 use crate::robot::JointLimits;
 use nalgebra::DVectorView;
 
@@ -40,12 +42,20 @@ pub fn null_space_reference(
         let pd = -damping * dq[i] - posture * (q[i] - home[i]);
         let (lo, hi) = (limits.q_min[i] + margin, limits.q_max[i] - margin);
         let gentle = 0.5 * brake_fraction;
-        let up = max_accel_to_stop_below(q[i], dq[i], hi, -gentle * limits.ddq_min[i], dt);
-        let down = min_accel_to_stop_above(q[i], dq[i], lo, gentle * limits.ddq_max[i], dt);
-        let soft = if lo < hi && down <= up {
-            pd.clamp(down, up)
-        } else {
+        let (brake_up, brake_down) = (-gentle * limits.ddq_min[i], gentle * limits.ddq_max[i]);
+        let soft = if admits_with_room(q[i], dq[i], hi, brake_up, dt, pd)
+            && admits_above_with_room(q[i], dq[i], lo, brake_down, dt, pd)
+        {
+            // Far from both soft limits: the clamp below is sure to keep `pd` (same bits).
             pd
+        } else {
+            let up = max_accel_to_stop_below(q[i], dq[i], hi, brake_up, dt);
+            let down = min_accel_to_stop_above(q[i], dq[i], lo, brake_down, dt);
+            if lo < hi && down <= up {
+                pd.clamp(down, up)
+            } else {
+                pd
+            }
         };
         // Never beyond the acceleration limits: a reference the bounds cut off would only
         // pull the relaxed levels away from tracking.

@@ -42,7 +42,8 @@
 //! viable, so the controller can say so.
 
 use super::braking::{
-    max_accel_to_stop_below, min_accel_to_stop_above, stopping_point_above, stopping_point_below,
+    admits_above_with_room, admits_with_room, max_accel_to_stop_below, min_accel_to_stop_above,
+    stopping_point_above, stopping_point_below,
 };
 use crate::robot::JointLimits;
 use nalgebra::{DVector, DVectorView};
@@ -137,12 +138,20 @@ impl JointRange {
 pub fn joint_bound(r: &JointRange, q: f64, dq: f64, dt: f64) -> JointBound {
     let (a_min, a_max) = (r.ddq_min, r.ddq_max);
     let (brake_up, brake_down) = r.brakes();
-    let mut upper = a_max
-        .min((r.dq_max - dq) / dt)
-        .min(max_accel_to_stop_below(q, dq, r.q_max, brake_up, dt));
-    let mut lower = a_min
-        .max((r.dq_min - dq) / dt)
-        .max(min_accel_to_stop_above(q, dq, r.q_min, brake_down, dt));
+    // The position limits' edges only where they may cut: far from a limit the closed form
+    // cannot be the smaller, and skipping it gives the same bits (`admits_with_room`).
+    let up_rates = a_max.min((r.dq_max - dq) / dt);
+    let mut upper = if admits_with_room(q, dq, r.q_max, brake_up, dt, up_rates) {
+        up_rates
+    } else {
+        up_rates.min(max_accel_to_stop_below(q, dq, r.q_max, brake_up, dt))
+    };
+    let down_rates = a_min.max((r.dq_min - dq) / dt);
+    let mut lower = if admits_above_with_room(q, dq, r.q_min, brake_down, dt, down_rates) {
+        down_rates
+    } else {
+        down_rates.max(min_accel_to_stop_above(q, dq, r.q_min, brake_down, dt))
+    };
     // A no-op for viable states (their bounds contain the braking command); past a limit,
     // the strongest deceleration allowed.
     upper = upper.clamp(a_min, a_max);
