@@ -188,7 +188,9 @@ pub fn point_jacobian(
     p: &Point3<f64>,
     out: &mut Matrix3xX<f64>,
 ) {
-    out.fill(0.0);
+    // One slice fill (a memset); `Matrix::fill` on a dynamic matrix goes element by element,
+    // which cost more than the columns below for the `cbf` scheme's dozen pairs a step.
+    out.as_mut_slice().fill(0.0);
     for (i, joint) in robot.joints().iter().enumerate().take(body) {
         let col = match joint.kind {
             JointKind::Revolute => data.axes[i].cross(&(p.coords - data.axis_points[i])),
@@ -209,7 +211,7 @@ pub fn point_jacobian_dot(
     p: &Point3<f64>,
     out: &mut Matrix3xX<f64>,
 ) {
-    out.fill(0.0);
+    out.as_mut_slice().fill(0.0);
     let p_dot = data.point_velocity(body, p);
     for (i, joint) in robot.joints().iter().enumerate().take(body) {
         let z = data.axes[i];
@@ -245,7 +247,7 @@ pub fn body_angular_jacobian(
     body: usize,
     out: &mut Matrix3xX<f64>,
 ) {
-    out.fill(0.0);
+    out.as_mut_slice().fill(0.0);
     for (i, joint) in robot.joints().iter().enumerate().take(body) {
         if joint.kind == JointKind::Revolute {
             add_column(out, joint, &data.axes[i]);
@@ -261,7 +263,7 @@ pub fn body_angular_jacobian_dot(
     body: usize,
     out: &mut Matrix3xX<f64>,
 ) {
-    out.fill(0.0);
+    out.as_mut_slice().fill(0.0);
     for (i, joint) in robot.joints().iter().enumerate().take(body) {
         if joint.kind == JointKind::Revolute {
             add_column(out, joint, &data.omega[i].cross(&data.axes[i]));
