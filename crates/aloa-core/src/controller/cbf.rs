@@ -17,6 +17,7 @@
 //! none, the corner of the bounds that pushes hardest out of the violated rows. Out of time
 //! the levels not yet started are skipped.
 
+use super::kept_certificate::KeptCertificate;
 use super::{solve_within, ControllerSettings, StepOutput, StepStatus};
 use crate::error::AloaError;
 use crate::kinematics::KinematicsData;
@@ -48,6 +49,8 @@ pub(crate) struct CbfWorkspace {
     /// middle is predicted with it).
     predicted: KinematicsData,
     last_ddq: DVector<f64>,
+    /// Level 1's last certificate of infeasibility, re-checked before its next solve.
+    certificate: KeptCertificate,
 }
 
 impl CbfWorkspace {
@@ -80,6 +83,7 @@ impl CbfWorkspace {
             direction: DVector::zeros(n),
             predicted: KinematicsData::new(robot),
             last_ddq: DVector::zeros(n),
+            certificate: KeptCertificate::new(m, max_rows),
         })
     }
 
@@ -91,6 +95,7 @@ impl CbfWorkspace {
     /// Forgets the solvers' warm starts and the last command.
     pub fn reset(&mut self) {
         self.last_ddq.fill(0.0);
+        self.certificate.clear();
         self.tracked_solver.reset();
         self.relaxed_solver.reset();
         self.violation_solver.reset();
@@ -146,20 +151,23 @@ impl CbfWorkspace {
             }
         };
 
-        // Level 1: tracking exact.
-        let info = solve_within(&mut self.tracked_solver, &self.tracked, deadline);
-        out.iterations = info.iterations;
-        out.residual = info.residual;
-        let mut last = info.status;
-        if info.status.is_solved() && self.accept(Level::Tracked, n, ddq) {
+        // Level 1: tracking exact — its solve deferred while last tick's certificate
+        // proves it infeasible again and level 2 can run (kept_certificate.rs).
+        let row_unreachable = self.some_row_unreachable();
+        let deferred = !row_unreachable && self.certificate.proves(&self.tracked);
+        let mut last = QpStatus::Infeasible;
+        out.iterations = 0;
+        out.residual = 0.0;
+        if !deferred && self.solve_tracked(deadline, out, &mut last, false) {
             out.status = level_status(StepStatus::Solved, recovering);
+            self.accept(Level::Tracked, n, ddq);
             return;
         }
         // The relaxed solver's last solve was of the second level (the rows as they are).
         let mut relaxed_keeps_rows = false;
         // Level 2: tracking relaxed, rows and bounds kept.
         if !out_of_time(deadline, &mut last)
-            && !self.some_row_unreachable()
+            && !row_unreachable
             && assemble_relaxed(
                 &self.tracked,
                 settings.relax_weight,
@@ -177,6 +185,17 @@ impl CbfWorkspace {
                 out.status = level_status(StepStatus::TrackingRelaxed, recovering);
                 return;
             }
+        }
+        // The later levels read the first level's solve: run it now if it was deferred
+        // (a step already out of time stays so).
+        let timed_out = last == QpStatus::MaxTime;
+        if deferred && self.solve_tracked(deadline, out, &mut last, relaxed_keeps_rows) {
+            out.status = level_status(StepStatus::Solved, recovering);
+            self.accept(Level::Tracked, n, ddq);
+            return;
+        }
+        if timed_out {
+            last = QpStatus::MaxTime;
         }
         // Level 3: the least violation of the rows within the bounds, then tracking with the
         // rows relaxed by that much. (Without rows there is nothing to relax: the second
@@ -214,6 +233,28 @@ impl CbfWorkspace {
         // Else the corner of the bounds that pushes hardest out of the violated rows, the
         // reference clipped into the bounds where no row pulls.
         self.push_out_of_rows(ddq);
+    }
+
+    /// Level 1's solve: adds its work to `out` and keeps its certificate; its residual and
+    /// status go to `out` and `last` unless a later level's already did (`after_level_2`).
+    /// `true` if solved with a finite command (which [`accept`](Self::accept) then takes).
+    fn solve_tracked(
+        &mut self,
+        deadline: Option<Instant>,
+        out: &mut StepOutput,
+        last: &mut QpStatus,
+        after_level_2: bool,
+    ) -> bool {
+        let info = solve_within(&mut self.tracked_solver, &self.tracked, deadline);
+        self.certificate
+            .keep(&self.tracked_solver, &self.tracked, info.status);
+        out.iterations = out.iterations.saturating_add(info.iterations);
+        if !after_level_2 {
+            out.residual = info.residual;
+            *last = info.status;
+        }
+        let n = self.tracked.n();
+        info.status.is_solved() && self.tracked_solver.x()[..n].iter().all(|v| v.is_finite())
     }
 
     /// Level 3, its solves ending by `deadline`; `Ok` (and `ddq` set) if solved.

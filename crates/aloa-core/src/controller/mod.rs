@@ -27,6 +27,7 @@
 //! too: out of it, the best candidate within the barrier rows and viable bounds.
 
 mod cbf;
+mod kept_certificate;
 mod settings;
 mod status;
 

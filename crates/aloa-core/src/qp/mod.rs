@@ -177,6 +177,16 @@ impl QpSolver {
         }
     }
 
+    /// The Farkas multipliers `(mu, nu)` that prove the last solve's `Infeasible` outcome
+    /// (one `nu` per row of that problem; see [`PcSolver::certificate_duals`]); `None`
+    /// otherwise, and always for Clarabel.
+    pub fn certificate_duals(&self) -> Option<(&[f64], &[f64])> {
+        match self {
+            QpSolver::Pc(s) => s.certificate_duals(),
+            QpSolver::Clarabel(_) => None,
+        }
+    }
+
     /// Forgets the warm start (no effect on Clarabel, which starts cold anyway).
     pub fn reset(&mut self) {
         if let QpSolver::Pc(s) = self {

@@ -352,4 +352,50 @@ impl QpProblem {
         }
         worst
     }
+
+    /// `true` if the multipliers `mu` (one per equality) and `nu ≥ 0` (one per row in use)
+    /// prove the problem infeasible with room to spare: with `c = Aᵀnu − Jᵀmu`,
+    /// `h = min over the bounds of cᵀx + muᵀd − nuᵀb` exceeds `margin` times the sum of
+    /// the magnitudes of its terms. For any feasible `x`, `h ≤ −muᵀ(J x − d) + nuᵀ(A x − b)
+    /// ≤ 0` (Farkas' lemma, the test of the solver's own certificates), so a `true` is a
+    /// proof. Any `nu ≥ 0` gives a valid test: a multiplier of 0 leaves its row out.
+    ///
+    /// A caller re-checks last tick's certificate on this tick's problem with it, which
+    /// spares a solve that would only find the same infeasibility. `false` (also for a
+    /// coefficient `c_j ≠ 0` on an unbounded side, a negative or non-finite multiplier, or
+    /// slices of the wrong length) says nothing. Allocation-free; O(n·(m + k)).
+    pub fn infeasible_by(&self, mu: &[f64], nu: &[f64], margin: f64) -> bool {
+        let (n, m, k) = (self.n(), self.m_eq(), self.n_ineq);
+        if mu.len() != m || nu.len() != k || nu.iter().any(|v| !(*v >= 0.0 && v.is_finite())) {
+            return false;
+        }
+        let mut h = 0.0;
+        let mut size = 0.0;
+        for (&mu_i, &d_i) in mu.iter().zip(self.d.iter()) {
+            h += mu_i * d_i;
+            size += (mu_i * d_i).abs();
+        }
+        for (&nu_i, &b_i) in nu.iter().zip(&self.b.as_slice()[..k]) {
+            h -= nu_i * b_i;
+            size += (nu_i * b_i).abs();
+        }
+        for j in 0..n {
+            let from_eq: f64 = mu.iter().enumerate().map(|(i, v)| self.J[(i, j)] * v).sum();
+            let from_rows: f64 = nu.iter().enumerate().map(|(i, v)| self.A[(i, j)] * v).sum();
+            let c = from_rows - from_eq;
+            let bound = if c > 0.0 {
+                self.lower[j]
+            } else if c < 0.0 {
+                self.upper[j]
+            } else {
+                continue;
+            };
+            if !bound.is_finite() {
+                return false;
+            }
+            h += c * bound;
+            size += (c * bound).abs();
+        }
+        h.is_finite() && size > 0.0 && h > margin * size
+    }
 }
