@@ -9,6 +9,11 @@
 //!    violation of the rows within the bounds, then tracking as close as the rows relaxed by
 //!    that much allow.
 //!
+//! While the first level stays infeasible tick after tick, its solve is deferred as long as
+//! last tick's Farkas certificate still proves it ([`kept_certificate`](super::kept_certificate)):
+//! the second level runs straight away, and the first is solved only if a later level needs
+//! its result. The commands are the same; only the work is less.
+//!
 //! A joint outside its viable set turns a solved level's status into `limit_recovery`.
 //! There is no braking that ignores the obstacles: if even the third level is not solved
 //! (the solver's cap, or the step's time budget ran out: `max_iterations`, `max_time`), the

@@ -65,6 +65,12 @@
 //! The rows are chosen among the pairs the distance module lists: with `cbf` every pair,
 //! up to the controller's cap on rows (`max_rows`); what the cap keeps when a scene has
 //! more pairs than it allows is in [`selection`](crate::distance::selection).
+//!
+//! Most pairs are far from binding. For them a cheap sufficient test ([`condition_met_by`]:
+//! no root, a margin far above rounding) settles it before the closed form, with the same
+//! rows as the closed form alone would give. It cannot skip the pair's point Jacobian: the
+//! row's gradient sets both the least reachable `d̈` and the braking `ā`, and a pair that
+//! the joints can hardly push apart (`ā` near [`MIN_BRAKE`]) can bind from any distance.
 
 use super::braking::{admits_above_with_room, braking_distance, min_accel_to_stop_above};
 use super::distance_dynamics::DistanceRate;

@@ -182,7 +182,8 @@ pub fn joint_bound(r: &JointRange, q: f64, dq: f64, dt: f64) -> JointBound {
 /// * `dt` — the control period (> 0).
 ///
 /// # Performance
-/// O(n), one square root per joint and side; no allocation.
+/// O(n): per joint and side a cheap test, and a square root only near a position limit
+/// (`braking::admits_with_room`); no allocation.
 pub fn viable_bounds(
     limits: &JointLimits,
     brake_fraction: f64,
