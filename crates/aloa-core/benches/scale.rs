@@ -14,7 +14,7 @@
 //!
 //! `python3 benches/plot_scale.py` reads the estimates and draws the growth curve.
 
-use aloa_core::distance::{Aabb, Obstacle, PAPER_WINDOW_VERTICES};
+use aloa_core::distance::{Aabb, Obstacle};
 use aloa_core::{scenario, simulate, Controller, Path, PathPoint, Robot, Scene, SimOptions};
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use nalgebra::Point3;
@@ -82,27 +82,6 @@ fn scattered(n: usize, motion: &[[Point3<f64>; 2]]) -> Scene {
     Scene::new(obstacles)
 }
 
-/// `n` points spread evenly along the window's closed frame.
-fn window_points(n: usize) -> Vec<Point3<f64>> {
-    let v: Vec<Point3<f64>> = PAPER_WINDOW_VERTICES
-        .iter()
-        .map(|&p| Point3::from(p))
-        .collect();
-    let lengths: Vec<f64> = (0..4).map(|i| (v[(i + 1) % 4] - v[i]).norm()).collect();
-    let total: f64 = lengths.iter().sum();
-    (0..n)
-        .map(|k| {
-            let mut s = total * k as f64 / n as f64;
-            let mut i = 0;
-            while s > lengths[i] && i < 3 {
-                s -= lengths[i];
-                i += 1;
-            }
-            v[i] + (v[(i + 1) % 4] - v[i]) * (s / lengths[i]).min(1.0)
-        })
-        .collect()
-}
-
 fn replay(
     c: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
     name: String,
@@ -130,7 +109,11 @@ fn scale_step(c: &mut Criterion) {
         replay(&mut group, format!("obstacles/{n}"), &scene, &states);
     }
     for n in [1_000, 10_000, 100_000] {
-        let scene = Scene::new(vec![Obstacle::point_cloud(window_points(n), 0.0).unwrap()]);
+        let scene = Scene::new(vec![Obstacle::point_cloud(
+            Scene::paper_window_points(n),
+            0.0,
+        )
+        .unwrap()]);
         replay(&mut group, format!("cloud/{n}"), &scene, &states);
     }
     group.finish();
@@ -139,7 +122,7 @@ fn scale_step(c: &mut Criterion) {
 /// A cloud of `n` points around the window (a camera frame of its frame and the wall).
 fn frame(n: usize, seed: u64) -> Vec<Point3<f64>> {
     let mut rng = Rng::new(seed);
-    let edges = window_points(n / 2);
+    let edges = Scene::paper_window_points(n / 2);
     let wall = (0..n - n / 2).map(|_| {
         Point3::new(
             rng.uniform(-1.0, 0.7),

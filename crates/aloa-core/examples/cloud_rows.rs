@@ -13,31 +13,9 @@
 //! `d_inner`, the relaxed steps, and the most rows in one QP. The window itself is the
 //! first row of each figure.
 
-use aloa_core::distance::{PairSelection, PAPER_WINDOW_VERTICES};
+use aloa_core::distance::PairSelection;
 use aloa_core::{scenario, simulate, Controller, ControllerSettings, Obstacle, Robot, Scene};
 use aloa_core::{SimOptions, StepStatus};
-use nalgebra::Point3;
-
-/// `n` points spread evenly along the window's closed frame.
-fn window_points(n: usize) -> Vec<Point3<f64>> {
-    let v: Vec<Point3<f64>> = PAPER_WINDOW_VERTICES
-        .iter()
-        .map(|&p| Point3::from(p))
-        .collect();
-    let lengths: Vec<f64> = (0..4).map(|i| (v[(i + 1) % 4] - v[i]).norm()).collect();
-    let total: f64 = lengths.iter().sum();
-    (0..n)
-        .map(|k| {
-            let mut s = total * k as f64 / n as f64;
-            let mut i = 0;
-            while s > lengths[i] && i < 3 {
-                s -= lengths[i];
-                i += 1;
-            }
-            v[i] + (v[(i + 1) % 4] - v[i]) * (s / lengths[i]).min(1.0)
-        })
-        .collect()
-}
 
 fn main() {
     let n: usize = std::env::args()
@@ -45,9 +23,11 @@ fn main() {
         .and_then(|a| a.parse().ok())
         .unwrap_or(10_000);
     let robot = Robot::pa10();
-    let cloud = Scene::new(vec![
-        Obstacle::point_cloud(window_points(n), 0.0).expect("finite points")
-    ]);
+    let cloud = Scene::new(vec![Obstacle::point_cloud(
+        Scene::paper_window_points(n),
+        0.0,
+    )
+    .expect("finite points")]);
     println!("| fig | obstacle | pairs per cloud | cluster radius (m) | min d (m) | final d (m) | max err (m) | d < d_inner (s) | relaxed steps | most rows |");
     println!("|---|---|---|---|---|---|---|---|---|---|");
     for fig in ["fig3", "fig5"] {

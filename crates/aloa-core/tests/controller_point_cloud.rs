@@ -12,7 +12,7 @@
 mod common;
 
 use aloa_core::campaign::{CampaignPath, CampaignSpec, SceneSpec};
-use aloa_core::distance::{PairSelection, PAPER_WINDOW_VERTICES};
+use aloa_core::distance::PairSelection;
 use aloa_core::{
     scenario, simulate, Campaign, Controller, ControllerSettings, LinkGeometry, Obstacle, Path,
     PlanarCurve, Robot, Scene, Scheme, SimOptions,
@@ -24,27 +24,6 @@ use std::sync::Arc;
 
 #[global_allocator]
 static ALLOCATOR: Counting = Counting;
-
-/// `n` points spread evenly along the window's closed frame.
-fn window_points(n: usize) -> Vec<Point3<f64>> {
-    let v: Vec<Point3<f64>> = PAPER_WINDOW_VERTICES
-        .iter()
-        .map(|&p| Point3::from(p))
-        .collect();
-    let lengths: Vec<f64> = (0..4).map(|i| (v[(i + 1) % 4] - v[i]).norm()).collect();
-    let total: f64 = lengths.iter().sum();
-    (0..n)
-        .map(|k| {
-            let mut s = total * k as f64 / n as f64;
-            let mut i = 0;
-            while s > lengths[i] {
-                s -= lengths[i];
-                i += 1;
-            }
-            v[i] + (v[(i + 1) % 4] - v[i]) * (s / lengths[i])
-        })
-        .collect()
-}
 
 fn run(scene: &Scene, scheme: Scheme) -> aloa_core::Trajectory {
     let robot = Robot::pa10();
@@ -64,7 +43,11 @@ fn run(scene: &Scene, scheme: Scheme) -> aloa_core::Trajectory {
 #[test]
 fn the_window_as_a_point_cloud_is_avoided_as_the_window_is() {
     let n = 10_000;
-    let cloud = Scene::new(vec![Obstacle::point_cloud(window_points(n), 0.0).unwrap()]);
+    let cloud = Scene::new(vec![Obstacle::point_cloud(
+        Scene::paper_window_points(n),
+        0.0,
+    )
+    .unwrap()]);
     let window = Scene::paper_window();
     // Half the spacing: the farthest an edge point is from the nearest sample.
     let half_spacing = 0.5 * 3.68 / n as f64;
@@ -114,7 +97,7 @@ fn refreshed_cloud_and_capped_scene_step_without_allocating() {
     let sc = scenario("fig3").unwrap();
     let path = sc.path.curve();
     let mut rng = Rng::new(11);
-    let base = window_points(4000);
+    let base = Scene::paper_window_points(4000);
     // A scene of many small spheres (kept off the arm's fig3 motion by staying outside a
     // 1.3 m ball: they only exercise the broad phase) plus the cloud.
     let mut obstacles: Vec<Obstacle> = (0..2000)

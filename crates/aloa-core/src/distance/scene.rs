@@ -116,6 +116,26 @@ impl Scene {
         ])
     }
 
+    /// `n` points spread evenly (by arc length) along the paper's window frame, starting at
+    /// its first corner: the window as a point cloud, as a depth camera would see its edges
+    /// (the scale benchmark, its example and its tests all use this one sampling).
+    pub fn paper_window_points(n: usize) -> Vec<Point3<f64>> {
+        let v = PAPER_WINDOW_VERTICES.map(Point3::from);
+        let lengths = [0, 1, 2, 3].map(|i| (v[(i + 1) % 4] - v[i]).norm());
+        let total: f64 = lengths.iter().sum();
+        (0..n)
+            .map(|k| {
+                let mut s = total * k as f64 / n as f64;
+                let mut i = 0;
+                while s > lengths[i] && i < 3 {
+                    s -= lengths[i];
+                    i += 1;
+                }
+                v[i] + (v[(i + 1) % 4] - v[i]) * (s / lengths[i]).min(1.0)
+            })
+            .collect()
+    }
+
     /// The paper's point obstacle at (-0.35, -0.08, 0.32) m (SPEC §4).
     pub fn paper_point() -> Self {
         Self::new(vec![
