@@ -53,23 +53,22 @@ pub fn braking_distance(speed: f64, decel: f64, dt: f64) -> f64 {
     if !u.is_finite() {
         return f64::INFINITY;
     }
-    let m = floor_non_negative(u);
+    let m = fast_floor(u);
     let f = u - m;
     // (A dt²/2)(m² + 2mf + f) = v²/(2A) + (A dt²/2) f (1 − f)
     0.5 * decel * dt * dt * (m * m + 2.0 * m * f + f)
 }
 
-/// `⌊u⌋` of `u ≥ 0` (or `∞`, NaN), bit for bit as [`f64::floor`], without the library call
-/// that `floor` compiles to on a baseline x86-64 target (no SSE4.1): the hot path calls it
-/// per joint and per pair every step. Below 2⁵² the truncating conversion is the floor;
-/// from there on every `f64` is a whole number (and `∞`, NaN stay as they are).
+/// `⌊u⌋`, bit for bit as [`f64::floor`], without the library call that `floor` compiles to
+/// on a baseline x86-64 target (no SSE4.1) in the common case: the hot path calls it per
+/// joint and per pair every step, always with `u ≥ 0`. From 0 to 2⁵² the truncating
+/// conversion is the floor; anything else (negative, `−0`, larger, `∞`, NaN) takes `floor`.
 #[inline]
-fn floor_non_negative(u: f64) -> f64 {
-    debug_assert!(u >= 0.0 || u.is_nan());
-    if u < 4_503_599_627_370_496.0 {
+fn fast_floor(u: f64) -> f64 {
+    if u.is_sign_positive() && u < 4_503_599_627_370_496.0 {
         (u as u64) as f64
     } else {
-        u
+        u.floor()
     }
 }
 
@@ -101,7 +100,7 @@ pub fn max_accel_to_stop_below(x: f64, v: f64, ceiling: f64, decel: f64, dt: f64
         return f64::INFINITY;
     }
     // The m with m(m + 1) ≤ k < (m + 1)(m + 2), corrected for rounding of the root.
-    let mut m = floor_non_negative((((1.0 + 4.0 * k).sqrt() - 1.0) * 0.5).max(0.0));
+    let mut m = fast_floor((((1.0 + 4.0 * k).sqrt() - 1.0) * 0.5).max(0.0));
     if m * (m + 1.0) > k {
         m -= 1.0;
     } else if (m + 1.0) * (m + 2.0) <= k {
@@ -171,4 +170,44 @@ pub fn stopping_point_above(x: f64, v: f64, accel: f64, dt: f64) -> f64 {
 /// motion towards a ceiling.
 pub fn stopping_point_below(x: f64, v: f64, decel: f64, dt: f64) -> f64 {
     x + braking_distance(v, decel, dt)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fast_floor;
+
+    #[test]
+    fn fast_floor_is_floor_bit_for_bit() {
+        let mut specials = vec![
+            0.0,
+            -0.0,
+            0.5,
+            1.0,
+            1.0 - f64::EPSILON / 2.0,
+            -0.5,
+            -1.0,
+            2f64.powi(52) - 0.5,
+            2f64.powi(52),
+            2f64.powi(52) + 1.0,
+            2f64.powi(63),
+            2f64.powi(64) + 2048.0,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        // A spread of magnitudes, each just below, at and just above a whole number.
+        let mut x: f64 = 1e-3;
+        while x < 1e17 {
+            for v in [x, x.floor(), x.floor() - x.floor() * f64::EPSILON, x.ceil()] {
+                specials.push(v);
+                specials.push(-v);
+            }
+            x *= 1.37;
+        }
+        for u in specials {
+            assert_eq!(fast_floor(u).to_bits(), u.floor().to_bits(), "{u:e}");
+        }
+    }
 }
