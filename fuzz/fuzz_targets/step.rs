@@ -207,8 +207,10 @@ fn settings(s: &SettingsSpec) -> ControllerSettings {
             barrier_margin: or(s.barrier_margin, c.barrier_margin),
             damping: or(s.damping, c.damping),
             posture: or(s.posture, c.posture),
+            d_self: c.d_self,
         },
         dt: or(s.dt, defaults.dt),
+        self_collision: defaults.self_collision,
         // A time budget would make a run depend on the machine's speed: not fuzzed.
         deadline_us: None,
     }

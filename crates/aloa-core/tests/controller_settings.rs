@@ -11,7 +11,7 @@ use aloa_core::{
 
 #[test]
 fn defaults_are_the_papers() {
-    let want: [(&str, SettingValue<'static>); 25] = [
+    let want: [(&str, SettingValue<'static>); 27] = [
         ("scheme", SettingValue::Choice("cbf")),
         ("solver", SettingValue::Choice("pc")),
         ("task", SettingValue::Choice("position")),
@@ -33,12 +33,15 @@ fn defaults_are_the_papers() {
         ("max_rows", SettingValue::Count(64)),
         ("pairs_per_cloud", SettingValue::Count(1)),
         ("cluster_radius", SettingValue::Float(0.05)),
+        // Self-collision rows on (a robot without self-collision pairs has none).
+        ("self_collision", SettingValue::Flag(true)),
         ("dt", SettingValue::Float(1e-3)),
         ("barrier_rate", SettingValue::Float(10.0)),
         ("brake_fraction", SettingValue::Float(0.5)),
         ("barrier_margin", SettingValue::Float(1e-3)),
         ("damping", SettingValue::Float(4.0)),
         ("posture", SettingValue::Float(4.0)),
+        ("d_self", SettingValue::Float(0.005)),
     ];
     let got: Vec<_> = SETTINGS
         .iter()
@@ -50,7 +53,7 @@ fn defaults_are_the_papers() {
         .filter(|s| s.keyword)
         .map(|s| s.name)
         .collect();
-    assert_eq!(keywords.len(), 23);
+    assert_eq!(keywords.len(), 25);
     assert!(!keywords.contains(&"scheme") && !keywords.contains(&"solver"));
 }
 

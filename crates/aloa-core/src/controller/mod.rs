@@ -9,7 +9,9 @@
 //! 3. places the link shapes at the body poses;
 //! 4. computes the link–obstacle distances through the scene's broad phase (pairs below
 //!    the scheme's [`crate::scheme::pair_cutoff`], at most
-//!    [`ControllerSettings::pairs`]' cap, by the rule of [`crate::distance::selection`]);
+//!    [`ControllerSettings::pairs`]' cap, by the rule of [`crate::distance::selection`]),
+//!    and the robot's self-collision pairs ([`Robot::self_collision`], unless
+//!    [`ControllerSettings::self_collision`] is off) under the same cutoff and cap;
 //! 5. assembles the scheme's QP ([`scheme`](crate::scheme): eq. 6, eq. 4/5, eq. 13 into
 //!    eq. 14–17);
 //! 6. solves it, warm-started from the last step (MAN in closed form);
@@ -100,7 +102,14 @@ impl Controller {
         }
         let n = robot.dof();
         links.check(robot.n_bodies())?;
-        let distances = DistanceData::with_selection(links.len(), scene, settings.pairs)?;
+        // The robot's self-collision pairs index its own link shapes: used when those are
+        // the shapes checked.
+        let self_pairs = match settings.self_collision && links == *robot.link_geometry() {
+            true => robot.self_collision().pairs(),
+            false => &[],
+        };
+        let distances = DistanceData::with_selection(links.len(), scene, settings.pairs)?
+            .with_self_pairs(self_pairs)?;
         // One row per listed pair: the selection's cap, not links × obstacles, sizes the QP.
         let max_rows = distances.max_pairs();
         // Eq. 6's three tracking rows, six under the pose task.
@@ -290,6 +299,7 @@ impl Controller {
             residual: 0.0,
             active_pairs: 0,
             min_distance: f64::NAN,
+            min_self_distance: f64::INFINITY,
             tracking_error: f64::NAN,
             orientation_error: 0.0,
             recovering_joints: 0,
@@ -347,6 +357,7 @@ impl Controller {
             return Ok(out);
         }
         out.min_distance = self.distances.min_distance();
+        out.min_self_distance = self.distances.min_self_distance();
 
         let reference = PathPoint {
             r: *r,

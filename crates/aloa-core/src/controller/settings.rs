@@ -43,6 +43,11 @@ pub struct ControllerSettings {
     pub pairs: PairSelection,
     /// The `cbf` scheme's coefficients (barrier, braking, null-space damping and posture).
     pub cbf: CbfSettings,
+    /// Rows for the robot's self-collision pairs ([`Robot::self_collision`](crate::Robot::self_collision):
+    /// on by default for a robot using its URDF collision geometry; a robot without pairs,
+    /// such as the paper's PA10, has none), under `aloa` (eq. 4/5 for two moving points)
+    /// and `cbf` (the barrier, at `d_self`). Default `true`; `false` turns them off.
+    pub self_collision: bool,
     /// The control period (s) the `cbf` scheme plans over (viable bounds, sampled barrier):
     /// the time between two `step` calls. [`simulate`](crate::simulate) sets it to its
     /// `dt`. Default 0.001; within [`MIN_DT`], [`MAX_DT`].
@@ -102,6 +107,7 @@ impl Default for ControllerSettings {
             relax_weight: 1e6,
             pairs: PairSelection::default(),
             cbf: CbfSettings::default(),
+            self_collision: true,
             dt: 1e-3,
         }
     }
@@ -275,12 +281,12 @@ macro_rules! float_setting {
 /// Every setting of a [`ControllerSettings`] that a front end can read or write by name,
 /// in a fixed order: the scheme and the solver, the task, then eq. 6's and eq. 13's
 /// coefficients, the distance thresholds, the solver's tolerance and cap, the fallback, the
-/// step's time budget, which pairs get a row ([`PairSelection`]), and the `cbf` scheme's
-/// control period and coefficients.
+/// step's time budget, which pairs get a row ([`PairSelection`]) and whether self-collision
+/// pairs do, and the `cbf` scheme's control period and coefficients.
 ///
 /// `tol` and `max_iter` write both solvers' values and read the one of the solver in use;
 /// `polish` is the eq.-19 solver's.
-pub const SETTINGS: [Setting; 25] = [
+pub const SETTINGS: [Setting; 27] = [
     Setting {
         name: "scheme",
         kind: SettingKind::Choice(&["cbf", "aloa", "man"]),
@@ -453,6 +459,19 @@ pub const SETTINGS: [Setting; 25] = [
         "least distance between one link's cloud points, m",
         |s| s.pairs.cluster_radius
     ),
+    Setting {
+        name: "self_collision",
+        kind: SettingKind::Flag,
+        doc: "rows for the robot's own link pairs (robots with collision geometry)",
+        keyword: true,
+        get: |s| SettingValue::Flag(s.self_collision),
+        set: |s, v| {
+            if let SettingValue::Flag(b) = v {
+                s.self_collision = b;
+            }
+            Ok(())
+        },
+    },
     float_setting!(
         "dt",
         "cbf: the control period it plans over, s (simulate sets it)",
@@ -482,5 +501,10 @@ pub const SETTINGS: [Setting; 25] = [
         "posture",
         "cbf: null-space pull towards the home posture, 1/s^2",
         |s| s.cbf.posture
+    ),
+    float_setting!(
+        "d_self",
+        "cbf: closer between two links counts as a self-collision, m",
+        |s| s.cbf.d_self
     ),
 ];

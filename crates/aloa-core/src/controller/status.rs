@@ -108,11 +108,14 @@ pub struct StepOutput {
     /// ([`QpProblem::constraint_violation`](crate::qp::QpProblem::constraint_violation));
     /// never NaN.
     pub residual: f64,
-    /// Number of obstacle rows in the QP (ALOA: pairs closer than `d_outer`; `cbf`: barrier
-    /// rows that can bind).
+    /// Number of obstacle rows in the QP, self-collision rows included (ALOA: pairs closer
+    /// than `d_outer`; `cbf`: barrier rows that can bind).
     pub active_pairs: usize,
     /// Minimum link–obstacle distance over all pairs (∞ without obstacles).
     pub min_distance: f64,
+    /// Minimum distance between two links over the robot's self-collision pairs (∞ without
+    /// pairs, or with [`ControllerSettings::self_collision`](super::ControllerSettings::self_collision) off).
+    pub min_self_distance: f64,
     /// Tip position error `|fk(q) − r_d|`.
     pub tracking_error: f64,
     /// Pose task: the angle between the tip's orientation and the reference (rad; 0 under

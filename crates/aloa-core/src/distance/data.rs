@@ -9,6 +9,7 @@ use crate::memory::{try_product, try_with_capacity};
 
 use super::error::SceneError;
 use super::link::LinkShape;
+use super::link_link::contact_link_link;
 use super::obstacle::Obstacle;
 use super::point_cloud::CloudHit;
 use super::proximity::Proximity;
@@ -16,30 +17,58 @@ use super::scene::Scene;
 use super::selection::{nearer, prune, select, PairSelection};
 
 /// The distance between one link and one obstacle (for a point cloud: one of its points),
-/// with the witnesses the obstacle inequality (eq. 4/5) is built from.
+/// or between two links of the robot (a self-collision pair), with the witnesses the
+/// obstacle inequality (eq. 4/5) or its two-body form is built from.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pair {
     /// Index of the link in the slice passed to [`DistanceData::compute`].
     pub link: usize,
-    /// Index of the obstacle in the [`Scene`].
+    /// Index of the obstacle in the [`Scene`]; [`Pair::NO_OBSTACLE`] for a self-collision
+    /// pair.
     pub obstacle: usize,
     /// For a point cloud, the point's index in the order its points were given; `None` for
     /// other obstacles.
     pub point: Option<usize>,
-    /// Signed distance, critical point `C` on the link, closest obstacle point `O` and the
-    /// unit normal from `O` towards `C` (see [`Proximity`] for the conventions).
+    /// For a self-collision pair, the index of the second link (always greater than
+    /// `link`); `None` for a link–obstacle pair.
+    pub other_link: Option<usize>,
+    /// Signed distance, critical point `C` on the link, closest point `O` on the obstacle
+    /// (on the second link for a self-collision pair) and the unit normal from `O` towards
+    /// `C` (see [`Proximity`] for the conventions).
     pub proximity: Proximity,
 }
 
 impl Pair {
+    /// The `obstacle` of a self-collision pair: no obstacle (an index no scene has).
+    pub const NO_OBSTACLE: usize = usize::MAX;
+
     #[inline]
     fn new(link: usize, obstacle: usize, point: Option<usize>, proximity: Proximity) -> Self {
         Self {
             link,
             obstacle,
             point,
+            other_link: None,
             proximity,
         }
+    }
+
+    /// The self-collision pair of links `link < other`.
+    #[inline]
+    fn between_links(link: usize, other: usize, proximity: Proximity) -> Self {
+        Self {
+            link,
+            obstacle: Self::NO_OBSTACLE,
+            point: None,
+            other_link: Some(other),
+            proximity,
+        }
+    }
+
+    /// `true` for a pair of two links of the robot (a self-collision pair).
+    #[inline]
+    pub fn is_self(&self) -> bool {
+        self.other_link.is_some()
     }
 
     /// `true` if `self` is strictly nearer than `best` in the order of
@@ -81,6 +110,10 @@ pub struct DistanceData {
     /// The cloud points picked for one (link, cloud), in the cloud's frame.
     taken: Vec<Point3<f64>>,
     min: Option<Pair>,
+    /// The robot's own link pairs `(a, b)`, `a < b`, measured with the obstacle pairs.
+    self_pairs: Vec<(usize, usize)>,
+    /// The nearest of them at the last step.
+    self_min: Option<Pair>,
     /// The last minimum's (link, obstacle, point): measured again first, its distance bounds
     /// the next minimum search (the arm moves little between steps).
     previous: Option<(usize, usize, Option<usize>)>,
@@ -130,8 +163,55 @@ impl DistanceData {
             seen: vec![false; n_links],
             taken: try_with_capacity(selection.pairs_per_cloud, "cloud points of one pair")?,
             min: None,
+            self_pairs: Vec::new(),
+            self_min: None,
             previous: None,
         })
+    }
+
+    /// The same workspace that also measures the robot's own link pairs `pairs` (link
+    /// indices `(a, b)`, in either order, each pair once) at every
+    /// [`compute`](Self::compute), listing them with the obstacle pairs under the same
+    /// cutoff and cap ([`selection`](super::selection): a self pair counts as a candidate
+    /// of its first link).
+    ///
+    /// Which pairs to give is the robot's business
+    /// ([`SelfCollision`](crate::robot::SelfCollision): adjacent links and the SRDF's
+    /// disabled pairs left out). An arm has tens of them, so they have no tree of their
+    /// own: each is pre-tested by the gap between the two links' boxes, which bounds its
+    /// distance from below, and measured exactly ([`contact_link_link`](super::contact_link_link))
+    /// when that gap is below the cutoff or below the nearest self pair found so far.
+    ///
+    /// # Errors
+    /// [`SceneError::InvalidSelfPair`] for a link index out of range or a link paired with
+    /// itself, [`SceneError::OutOfMemory`] if the buffers cannot grow.
+    pub fn with_self_pairs(mut self, pairs: &[(usize, usize)]) -> Result<Self, SceneError> {
+        let mut list: Vec<(usize, usize)> = try_with_capacity(pairs.len(), "self-collision pairs")?;
+        for &(a, b) in pairs {
+            if a == b || a >= self.n_links || b >= self.n_links {
+                return Err(SceneError::InvalidSelfPair {
+                    a,
+                    b,
+                    links: self.n_links,
+                });
+            }
+            let key = (a.min(b), a.max(b));
+            if !list.contains(&key) {
+                list.push(key);
+            }
+        }
+        list.sort_unstable();
+        let extra = list.len();
+        let capacity = self.pairs.capacity().max(1).saturating_add(extra);
+        self.pairs = try_with_capacity(capacity, "link-obstacle pairs")?;
+        self.self_pairs = list;
+        Ok(self)
+    }
+
+    /// The robot's own link pairs this workspace measures (see
+    /// [`with_self_pairs`](Self::with_self_pairs)), `(a, b)` with `a < b`, sorted.
+    pub fn self_pairs(&self) -> &[(usize, usize)] {
+        &self.self_pairs
     }
 
     /// Number of links the workspace was sized for.
@@ -152,7 +232,8 @@ impl DistanceData {
     /// The most pairs [`pairs`](Self::pairs) can hold: the QP rows to size for.
     pub fn max_pairs(&self) -> usize {
         let all = self.n_links
-            * (self.n_obstacles - self.n_clouds + self.n_clouds * self.selection.pairs_per_cloud);
+            * (self.n_obstacles - self.n_clouds + self.n_clouds * self.selection.pairs_per_cloud)
+            + self.self_pairs.len();
         self.selection.max_pairs.map_or(all, |cap| cap.min(all))
     }
 
@@ -182,6 +263,7 @@ impl DistanceData {
     ) -> Result<(), SceneError> {
         self.pairs.clear();
         self.min = None;
+        self.self_min = None;
         if links.len() != self.n_links {
             return Err(SceneError::SizeMismatch {
                 what: "links",
@@ -271,6 +353,7 @@ impl DistanceData {
                 );
             }
         }
+        self.self_candidates(links, cutoff);
         select(&mut self.pairs, self.selection.max_pairs, &mut self.seen);
         self.min = best;
         self.previous = best.map(|b| (b.link, b.obstacle, b.point));
@@ -320,6 +403,29 @@ impl DistanceData {
         }
     }
 
+    /// The self-collision candidates below the cutoff, and the nearest self pair (exact:
+    /// a pair is skipped only when its boxes' gap, a lower bound on its distance, is at
+    /// least both the cutoff and the nearest distance found).
+    fn self_candidates(&mut self, links: &[LinkShape], cutoff: f64) {
+        let mut best: Option<Pair> = None;
+        for k in 0..self.self_pairs.len() {
+            let (a, b) = self.self_pairs[k];
+            let lower = links[a].aabb().gap(&links[b].aabb());
+            let limit = best.map_or(f64::INFINITY, |p| p.proximity.distance);
+            if !(lower < cutoff || lower < limit) {
+                continue;
+            }
+            let pair = Pair::between_links(a, b, contact_link_link(&links[a], &links[b]));
+            if pair.beats(&best) {
+                best = Some(pair);
+            }
+            if pair.proximity.distance < cutoff {
+                self.push(pair);
+            }
+        }
+        self.self_min = best;
+    }
+
     /// Appends a candidate; when the buffer is full (only with a cap), prunes it to what
     /// the cap can still select.
     #[inline]
@@ -354,6 +460,20 @@ impl DistanceData {
     /// obstacle and cloud point.
     pub fn min_pair(&self) -> Option<&Pair> {
         self.min.as_ref()
+    }
+
+    /// The minimum signed distance over the self-collision pairs (exact, listed or not;
+    /// not part of [`min_distance`](Self::min_distance), which is the link–obstacle `d_m`);
+    /// `f64::INFINITY` without self pairs or before the first successful
+    /// [`compute`](Self::compute).
+    pub fn min_self_distance(&self) -> f64 {
+        self.self_min
+            .map_or(f64::INFINITY, |p| p.proximity.distance)
+    }
+
+    /// The self-collision pair achieving [`min_self_distance`](Self::min_self_distance).
+    pub fn min_self_pair(&self) -> Option<&Pair> {
+        self.self_min.as_ref()
     }
 }
 

@@ -78,6 +78,16 @@ pub enum SceneError {
         /// What is wrong.
         what: &'static str,
     },
+    /// A self-collision pair names a link the workspace does not have, or a link twice.
+    #[error("self-collision pair ({a}, {b}): needs two different links below {links}")]
+    InvalidSelfPair {
+        /// The pair's first link.
+        a: usize,
+        /// The pair's second link.
+        b: usize,
+        /// Number of links of the workspace.
+        links: usize,
+    },
     /// A workspace sized by the scene (pairs of links and obstacles) cannot be allocated.
     #[error(transparent)]
     OutOfMemory(#[from] crate::memory::OutOfMemory),

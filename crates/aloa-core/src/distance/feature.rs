@@ -18,6 +18,11 @@
 //! | convex hull | the surface point | the plane normal to the pair's normal (treated as a face) |
 //!
 //! A link capsule's closest axis point slides along the axis when it is interior to it.
+//!
+//! A self-collision pair ([`contact_features_link_link`]) has a second link in the
+//! obstacle's place: a capsule there is treated as a capsule obstacle (its axis point, and
+//! the axis if the point is interior to it), a box or hull as a face (the plane normal to
+//! the pair's normal), as a hull obstacle is.
 
 use nalgebra::{Point3, Vector3};
 
@@ -42,6 +47,63 @@ pub struct ContactFeatures {
     pub obstacle_tangents: [Vector3<f64>; 2],
     /// 0 (a vertex or a point), 1 (an edge) or 2 (a face).
     pub obstacle_tangent_count: usize,
+}
+
+/// The features of a self-collision pair: [`contact_features`] with the second link's
+/// shape `other` in the obstacle's place (module documentation).
+///
+/// # Arguments
+/// * `link`, `other` — the two placed link shapes the pair was computed for (world
+///   coordinates), in the pair's order.
+/// * `link_point`, `other_point`, `normal` — the pair's `C` (on `link`), `O` (on `other`)
+///   and unit normal from `O` towards `C`.
+///
+/// # Performance
+/// A few dozen flops; no allocation.
+pub fn contact_features_link_link(
+    link: &LinkShape,
+    other: &LinkShape,
+    link_point: &Point3<f64>,
+    other_point: &Point3<f64>,
+    normal: &Vector3<f64>,
+) -> ContactFeatures {
+    let mut out = match link.as_capsule() {
+        Some(c) => {
+            let link_core = link_point + normal * c.radius;
+            ContactFeatures {
+                link_core,
+                obstacle_core: *other_point,
+                link_tangent: edge_tangent(&c.a, &c.b, &link_core),
+                obstacle_tangents: [Vector3::zeros(); 2],
+                obstacle_tangent_count: 0,
+            }
+        }
+        // As in `contact_features`: a polytope link makes the pair a face contact.
+        None => {
+            return ContactFeatures {
+                link_core: *link_point,
+                obstacle_core: *other_point,
+                link_tangent: None,
+                obstacle_tangents: plane_basis(normal),
+                obstacle_tangent_count: 2,
+            }
+        }
+    };
+    match other.as_capsule() {
+        Some(c) => {
+            let core = other_point - normal * c.radius;
+            out.obstacle_core = core;
+            if let Some(t) = edge_tangent(&c.a, &c.b, &core) {
+                out.obstacle_tangents[0] = t;
+                out.obstacle_tangent_count = 1;
+            }
+        }
+        None => {
+            out.obstacle_tangents = plane_basis(normal);
+            out.obstacle_tangent_count = 2;
+        }
+    }
+    out
 }
 
 /// The direction of `a → b` and whether `p` (on that segment) is strictly inside it.

@@ -23,6 +23,8 @@
 //! | [`contact_capsule_point`], [`contact_capsule_ball`], [`contact_capsule_segment`], [`contact_capsule_capsule`], [`contact_capsule_polyline`] | closed-form capsule queries |
 //! | [`contact_capsule_cuboid`] | capsule against a box (GJK; separating axes when penetrating) |
 //! | [`Obstacle::contact`] on a [`LinkPolytope`] | box / hull link against any obstacle (GJK; separating axes when penetrating) |
+//! | [`contact_link_link`], [`distance_link_link`] | one link shape against another (a self-collision pair), by the same queries |
+//! | [`DistanceData::with_self_pairs`] | the robot's own link pairs listed with the obstacle pairs, under the same cap |
 //! | [`closest_points_segment_point`], [`closest_points_segment_segment`], [`distance_segment_point`], [`distance_segment_segment`], [`closest_point_triangle_point`], [`closest_points_segment_triangle`] | the underlying closed forms |
 //!
 //! Names follow parry: `distance_*` returns the distance alone, `contact_*` the signed
@@ -59,6 +61,7 @@ mod data;
 mod error;
 mod feature;
 mod link;
+mod link_link;
 mod link_polytope;
 #[cfg(feature = "serde")]
 mod link_polytope_serde;
@@ -82,8 +85,9 @@ pub use capsule_primitive::{
 };
 pub use data::{DistanceData, Pair};
 pub use error::SceneError;
-pub use feature::{contact_features, ContactFeatures};
+pub use feature::{contact_features, contact_features_link_link, ContactFeatures};
 pub use link::{Capsule, LinkShape};
+pub use link_link::{contact_link_link, distance_link_link};
 pub use link_polytope::{ConvexModel, LinkPolytope, MAX_HULL_VERTICES};
 pub use motion::ObstacleMotion;
 pub use obstacle::{Obstacle, ObstacleShape, MAX_COORDINATE};

@@ -1183,7 +1183,7 @@ impl Obstacle {
 
 /// A bare polytope link (its radius not added) against an obstacle capsule `core`: the
 /// capsule–polytope query with the roles swapped.
-fn polytope_around(link: &LinkPolytope, core: &Capsule) -> Proximity {
+pub(crate) fn polytope_around(link: &LinkPolytope, core: &Capsule) -> Proximity {
     let center = link.pose() * link.model_center();
     let bound = (&center, link.bounding_sphere().1);
     let (pose, axes) = (link.parry_pose(), link.axes());

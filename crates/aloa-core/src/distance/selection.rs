@@ -18,6 +18,12 @@
 //!
 //! The listed pairs are ordered link-major, then by obstacle, then by cloud point.
 //!
+//! **Self-collision pairs** (two links of the robot,
+//! [`DistanceData::with_self_pairs`](super::DistanceData::with_self_pairs)) are candidates
+//! like the others, below the same cutoff, each counted as a pair of its first link: the
+//! cap, the "each link's nearest" rule and the guarantees below treat them as obstacle
+//! pairs. They are listed after their first link's obstacle pairs.
+//!
 //! # What it guarantees
 //!
 //! At every step, for the links and obstacles given:
@@ -141,10 +147,11 @@ pub(crate) fn nearer(a: &Pair, b: &Pair) -> std::cmp::Ordering {
         .then_with(|| key_order(a, b))
 }
 
-/// The listing order: link, obstacle, cloud point.
+/// The listing order: link, obstacle, cloud point, second link (a self-collision pair's
+/// obstacle is [`Pair::NO_OBSTACLE`]: after the link's obstacle pairs).
 #[inline]
 pub(crate) fn key_order(a: &Pair, b: &Pair) -> std::cmp::Ordering {
-    (a.link, a.obstacle, a.point).cmp(&(b.link, b.obstacle, b.point))
+    (a.link, a.obstacle, a.point, a.other_link).cmp(&(b.link, b.obstacle, b.point, b.other_link))
 }
 
 /// Keeps the candidates the cap can still select: each link's nearest, and the `cap`

@@ -104,6 +104,10 @@ impl Robot {
         for i in 0..n {
             self.home[i] = self.home[i].clamp(q_min[i], q_max[i]);
         }
+        // The self-collision pairs are sampled within the position limits (and the home may
+        // have moved into them).
+        let resample = self.self_config.is_some()
+            && (q_min != self.limits.q_min || q_max != self.limits.q_max);
         self.limits = JointLimits {
             q_min,
             q_max,
@@ -112,6 +116,9 @@ impl Robot {
             ddq_min,
             ddq_max,
         };
+        if resample {
+            return self.refresh_self_collision();
+        }
         Ok(self)
     }
 
@@ -142,6 +149,10 @@ impl Robot {
             });
         }
         self.home = DVector::from_column_slice(q);
+        // Self-collision pairs in collision at home are left out: the home decides.
+        if self.self_config.is_some() {
+            return self.refresh_self_collision();
+        }
         Ok(self)
     }
 

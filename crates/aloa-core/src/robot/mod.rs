@@ -31,6 +31,7 @@ mod file;
 mod limits;
 mod link_geometry;
 pub mod mesh;
+mod self_collision;
 mod srdf;
 pub mod urdf;
 
@@ -39,6 +40,8 @@ pub use collision::MeshShape;
 pub use file::{MAX_MESH_BYTES, MAX_URDF_BYTES};
 pub use limits::{JointLimits, LimitsUpdate};
 pub use link_geometry::LinkGeometry;
+use self_collision::SelfCollisionConfig;
+pub use self_collision::{SelfCollision, SelfCollisionOptions, SelfPairExclusion};
 pub use srdf::{DisabledPair, Srdf};
 pub use urdf::{UrdfOptions, ALOA_URDF_NAMESPACE};
 
@@ -115,6 +118,10 @@ pub struct Robot {
     pub(crate) skipped_meshes: Vec<String>,
     /// The link shapes a controller checks by default (the segments unless replaced).
     pub(crate) links: LinkGeometry,
+    /// How the self-collision pairs of `links` are chosen (`None`: not checked).
+    pub(crate) self_config: Option<SelfCollisionConfig>,
+    /// The self-collision pairs of `links` (empty unless `self_config` is set).
+    pub(crate) self_collision: SelfCollision,
     pub(crate) warnings: Vec<String>,
 }
 
@@ -225,11 +232,66 @@ impl Robot {
 
     /// The same robot with `links` as its default link shapes.
     ///
+    /// Self-collision follows: if the robot checks it
+    /// ([`with_self_collision`](Self::with_self_collision)) its pairs are generated again
+    /// for `links`, with the same SRDF and options; otherwise, if `links` is the URDF's
+    /// collision geometry ([`collision_geometry`](Self::collision_geometry)), it is turned
+    /// on with the default [`SelfCollisionOptions`] and no SRDF — a robot using its own
+    /// collision geometry checks it by default.
+    ///
     /// # Errors
     /// Shapes on bodies the robot does not have, or with invalid numbers.
     pub fn with_link_geometry(mut self, links: LinkGeometry) -> Result<Self, crate::AloaError> {
         links.check(self.n_bodies())?;
+        if self.self_config.is_none() && !links.is_empty() && links == self.collision {
+            self.self_config = Some(SelfCollisionConfig::default());
+        }
         self.links = links;
+        self.refresh_self_collision()
+    }
+
+    /// The same robot checking its link shapes against each other: the self-collision
+    /// pairs of [`link_geometry`](Self::link_geometry) chosen by the rule of
+    /// [`SelfCollision`] — adjacent links, the `srdf`'s `<disable_collisions>` and pairs
+    /// always or never in collision over `options.samples` seeded samples left out. They
+    /// are kept up to date when the link shapes or the limits change.
+    ///
+    /// # Errors
+    /// Invalid options.
+    pub fn with_self_collision(
+        mut self,
+        srdf: Option<&Srdf>,
+        options: &SelfCollisionOptions,
+    ) -> Result<Self, crate::AloaError> {
+        self.self_config = Some(SelfCollisionConfig::new(srdf, *options));
+        self.refresh_self_collision()
+    }
+
+    /// The same robot without self-collision pairs.
+    pub fn without_self_collision(mut self) -> Self {
+        self.self_config = None;
+        self.self_collision = SelfCollision::default();
+        self
+    }
+
+    /// The self-collision pairs of [`link_geometry`](Self::link_geometry) (empty unless
+    /// the robot checks self-collision: see
+    /// [`with_self_collision`](Self::with_self_collision)).
+    pub fn self_collision(&self) -> &SelfCollision {
+        &self.self_collision
+    }
+
+    /// `true` if the robot checks its link shapes against each other.
+    pub fn checks_self_collision(&self) -> bool {
+        self.self_config.is_some()
+    }
+
+    /// Generates the self-collision pairs again from the stored configuration.
+    pub(crate) fn refresh_self_collision(mut self) -> Result<Self, crate::AloaError> {
+        self.self_collision = match &self.self_config {
+            Some(config) => SelfCollision::from_config(&self, &self.links, config)?,
+            None => SelfCollision::default(),
+        };
         Ok(self)
     }
 
@@ -258,10 +320,14 @@ impl Robot {
         let (points, segments) = chain::build(&self.joints, &self.tip_in_body());
         self.chain_points = points;
         // The default links follow the new segments if they were the segments.
-        if self.links == self.segments {
+        let follow = self.links == self.segments;
+        if follow {
             self.links = segments.clone();
         }
         self.segments = segments;
+        if follow && self.self_config.is_some() {
+            return self.refresh_self_collision();
+        }
         Ok(self)
     }
 }

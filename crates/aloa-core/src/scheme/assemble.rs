@@ -78,8 +78,9 @@ pub struct SchemeData {
     /// The pose task's `J_ω` and `d_ω` of the last assembly ([`pose`](super::pose)).
     angular_jacobian: Matrix3xX<f64>,
     orientation_rhs: Vector3<f64>,
-    /// `J_C` of the pair being built.
+    /// `J_C` of the pair being built, and the second point's of a self-collision pair.
     point_jacobian: Matrix3xX<f64>,
+    other_jacobian: Matrix3xX<f64>,
     /// One QP row (n).
     row: Vec<f64>,
     /// One row of the relaxed QP (n + 6: room for the pose task's slacks).
@@ -104,6 +105,7 @@ impl SchemeData {
             angular_jacobian: Matrix3xX::zeros(dof),
             orientation_rhs: Vector3::zeros(),
             point_jacobian: Matrix3xX::zeros(dof),
+            other_jacobian: Matrix3xX::zeros(dof),
             row: vec![0.0; dof],
             relaxed_row: vec![0.0; dof + 6],
             reference: DVector::zeros(dof),
@@ -228,6 +230,7 @@ pub fn assemble_aloa(
         input.pairs,
         input.n_obstacles,
         &mut data.point_jacobian,
+        &mut data.other_jacobian,
         &mut data.row,
         qp,
     )?;
@@ -430,6 +433,7 @@ pub fn assemble_cbf(
         &data.lower,
         &data.upper,
         settings.d_inner + cbf.barrier_margin,
+        cbf.d_self + cbf.barrier_margin,
         cbf,
         dt,
         &mut data.point_jacobian,

@@ -4,13 +4,19 @@
 //! (`d̈ = g·ddq + bias`), the pair's authority `Σ|g_i|·A_i`, the [`barrier_threshold`]
 //! `d̈ ≥ a*`, and — if that can bind within the joint bounds — the row
 //! `−g·ddq ≤ bias − a*`, keyed like eq. 4/5's rows ([`pair_key`]).
+//!
+//! A self-collision pair (two links of the robot) gets the same barrier, the same
+//! threshold and the same test: only its `d̈` is the two-body one,
+//! [`link_pair_distance_dynamics`] (`g = nᵀ(J₁ − J₂)`, both points' `J̇q̇`), and its
+//! authority `Σ|g_i|·A_i` is that of the relative motion. Its distance to keep is the
+//! self-collision one, `d_self`.
 
 use super::assemble::StepInput;
 use super::barrier::barrier_threshold;
-use super::distance_dynamics::distance_dynamics;
+use super::distance_dynamics::{distance_dynamics, link_pair_distance_dynamics, DistanceRate};
 use super::obstacle::pair_key;
 use super::settings::CbfSettings;
-use crate::distance::contact_features;
+use crate::distance::{contact_features, contact_features_link_link, Pair};
 use crate::error::AloaError;
 use crate::qp::QpProblem;
 use nalgebra::{DVector, Matrix3xX};
@@ -31,7 +37,8 @@ pub struct BarrierSummary {
 /// * `input` — the step; its `pairs` are every pair (the rows select themselves), its
 ///   `placed` shapes and `scene` those the pairs were computed for.
 /// * `lower`, `upper` — this step's joint bounds (the viable bounds).
-/// * `d_safe` — the distance to keep (m), `d_inner + barrier_margin`.
+/// * `d_safe` — the distance to keep from the obstacles (m), `d_inner + barrier_margin`.
+/// * `d_self` — the distance to keep between two links (m) of a self-collision pair.
 /// * `settings`, `dt` — `γ`, `κ`, and the control period (s).
 /// * `jacobian` — a 3×n buffer; `gradient` — n entries.
 /// * `qp` — receives the rows (after the ones it has).
@@ -49,6 +56,7 @@ pub fn push_barrier_rows(
     lower: &DVector<f64>,
     upper: &DVector<f64>,
     d_safe: f64,
+    d_self: f64,
     settings: &CbfSettings,
     dt: f64,
     jacobian: &mut Matrix3xX<f64>,
@@ -62,47 +70,17 @@ pub fn push_barrier_rows(
         min_margin: f64::INFINITY,
     };
     for pair in input.pairs {
-        let (&body, link) = input
-            .links
-            .bodies()
-            .get(pair.link)
-            .zip(input.placed.get(pair.link))
-            .ok_or(AloaError::IndexOutOfRange {
-                what: "pair link",
-                index: pair.link,
-                len: input.links.len().min(input.placed.len()),
-            })?;
-        let obstacle =
-            input
-                .scene
-                .obstacles()
-                .get(pair.obstacle)
-                .ok_or(AloaError::IndexOutOfRange {
-                    what: "pair obstacle",
-                    index: pair.obstacle,
-                    len: n_obstacles,
-                })?;
-        let p = &pair.proximity;
-        let features =
-            contact_features(link, obstacle, &p.link_point, &p.obstacle_point, &p.normal);
-        let rate = distance_dynamics(
-            input.robot,
-            input.kin,
-            body,
-            &features,
-            &p.normal,
-            p.distance,
-            obstacle,
-            jacobian,
-            gradient,
-        );
+        let (rate, keep) = match pair.other_link {
+            None => (obstacle_rate(input, pair, jacobian, gradient)?, d_safe),
+            Some(other) => (self_rate(input, pair, other, jacobian, gradient)?, d_self),
+        };
         let mut authority = 0.0;
         let mut lowest = rate.bias;
         for (i, &g) in gradient.iter().enumerate() {
             authority += g.abs() * limits.ddq_max[i].min(-limits.ddq_min[i]);
             lowest += (g * lower[i]).min(g * upper[i]);
         }
-        let bound = barrier_threshold(settings, d_safe, &rate, authority, dt);
+        let bound = barrier_threshold(settings, keep, &rate, authority, dt);
         summary.min_margin = summary.min_margin.min(bound.margin);
         if lowest >= bound.min_accel {
             continue; // cannot bind within the bounds
@@ -118,4 +96,87 @@ pub fn push_barrier_rows(
         summary.rows += 1;
     }
     Ok(summary)
+}
+
+/// The shape and body of link `index` of the step.
+fn link_of<'a>(
+    input: &StepInput<'a>,
+    index: usize,
+) -> Result<(usize, &'a crate::distance::LinkShape), AloaError> {
+    input
+        .links
+        .bodies()
+        .get(index)
+        .copied()
+        .zip(input.placed.get(index))
+        .ok_or(AloaError::IndexOutOfRange {
+            what: "pair link",
+            index,
+            len: input.links.len().min(input.placed.len()),
+        })
+}
+
+/// `d̈ = gradient · ddq + bias` of a link–obstacle pair.
+fn obstacle_rate(
+    input: &StepInput<'_>,
+    pair: &Pair,
+    jacobian: &mut Matrix3xX<f64>,
+    gradient: &mut [f64],
+) -> Result<DistanceRate, AloaError> {
+    let (body, link) = link_of(input, pair.link)?;
+    let n_obstacles = input.scene.len();
+    let obstacle =
+        input
+            .scene
+            .obstacles()
+            .get(pair.obstacle)
+            .ok_or(AloaError::IndexOutOfRange {
+                what: "pair obstacle",
+                index: pair.obstacle,
+                len: n_obstacles,
+            })?;
+    let p = &pair.proximity;
+    let features = contact_features(link, obstacle, &p.link_point, &p.obstacle_point, &p.normal);
+    Ok(distance_dynamics(
+        input.robot,
+        input.kin,
+        body,
+        &features,
+        &p.normal,
+        p.distance,
+        obstacle,
+        jacobian,
+        gradient,
+    ))
+}
+
+/// `d̈ = gradient · ddq + bias` of a self-collision pair with second link `other`.
+fn self_rate(
+    input: &StepInput<'_>,
+    pair: &Pair,
+    other: usize,
+    jacobian: &mut Matrix3xX<f64>,
+    gradient: &mut [f64],
+) -> Result<DistanceRate, AloaError> {
+    let (body, link) = link_of(input, pair.link)?;
+    let (other_body, other_shape) = link_of(input, other)?;
+    let p = &pair.proximity;
+    let features = contact_features_link_link(
+        link,
+        other_shape,
+        &p.link_point,
+        &p.obstacle_point,
+        &p.normal,
+    );
+    Ok(link_pair_distance_dynamics(
+        input.robot,
+        input.kin,
+        body,
+        other_body,
+        &features,
+        &p.normal,
+        p.distance,
+        jacobian,
+        gradient,
+    ))
 }

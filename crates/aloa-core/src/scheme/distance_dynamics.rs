@@ -82,14 +82,105 @@ pub fn distance_dynamics(
     jacobian: &mut Matrix3xX<f64>,
     gradient: &mut [f64],
 ) -> DistanceRate {
+    let o = &features.obstacle_core;
+    let other = OtherSide {
+        velocity: obstacle.point_velocity(o),
+        acceleration: obstacle.point_acceleration(o),
+        angular_velocity: obstacle.motion().angular_velocity,
+    };
+    pair_rate(
+        robot, kin, body, features, normal, distance, other, false, jacobian, gradient,
+    )
+}
+
+/// [`distance_dynamics`] of a self-collision pair: the "obstacle" is a second link of the
+/// robot, on `other_body`, whose closest point `O` moves with the joints too.
+///
+/// The two-body extension of eq. 4/5 (and of SPEC §8's `d̈`): with `J₁ = J_C` on the
+/// first link's body and `J₂ = J_O` on the second's,
+///
+/// ```text
+/// ḋ = nᵀ(J₁ − J₂) q̇
+/// d̈ = nᵀ(J₁ − J₂) q̈ + nᵀ(J̇₁q̇ − J̇₂q̇) + (curvature and sliding, as above, with w = (J₁ − J₂) q̇)
+/// ```
+///
+/// i.e. the obstacle point's velocity `v_O = J₂q̇`, its acceleration `a_O = J₂q̈ + J̇₂q̇`
+/// (the `J₂q̈` part joins the gradient) and its body's angular velocity in the sliding
+/// terms. `gradient` receives `nᵀ(J₁ − J₂)`; with the curvature dropped the row
+/// `−gradient · ddq ≤ nᵀ(J̇₁q̇ − J̇₂q̇)` is eq. 4/5 for two moving points.
+///
+/// # Arguments
+/// As [`distance_dynamics`], with `features` from
+/// [`contact_features_link_link`](crate::distance::contact_features_link_link) and
+/// `other_body` the second link's body in place of the obstacle.
+///
+/// # Performance
+/// O(n) (two point Jacobians); no allocation.
+#[allow(clippy::too_many_arguments)]
+pub fn link_pair_distance_dynamics(
+    robot: &Robot,
+    kin: &KinematicsData,
+    body: usize,
+    other_body: usize,
+    features: &ContactFeatures,
+    normal: &Vector3<f64>,
+    distance: f64,
+    jacobian: &mut Matrix3xX<f64>,
+    gradient: &mut [f64],
+) -> DistanceRate {
+    let o = &features.obstacle_core;
+    // `J₂` into the buffer: `pair_rate` folds it into the gradient, then computes `J₁`.
+    point_jacobian(robot, kin, other_body, o, jacobian);
+    let other = OtherSide {
+        velocity: kin.point_velocity(other_body, o),
+        acceleration: point_bias_acceleration(kin, other_body, o),
+        angular_velocity: kin.angular_velocity(other_body),
+    };
+    pair_rate(
+        robot, kin, body, features, normal, distance, other, true, jacobian, gradient,
+    )
+}
+
+/// How the far side of a pair moves: its closest core point's velocity and acceleration
+/// (at `ddq = 0` for a body of the robot), and the angular velocity of what carries it.
+#[derive(Copy, Clone, Debug)]
+struct OtherSide {
+    velocity: Vector3<f64>,
+    acceleration: Vector3<f64>,
+    angular_velocity: Vector3<f64>,
+}
+
+/// The module's formulas. With `relative` (the far side is a body of the robot),
+/// `jacobian` holds the far point's `J₂` on entry and the gradient becomes `nᵀ(J₁ − J₂)`;
+/// otherwise it is `nᵀJ₁`.
+#[allow(clippy::too_many_arguments)]
+fn pair_rate(
+    robot: &Robot,
+    kin: &KinematicsData,
+    body: usize,
+    features: &ContactFeatures,
+    normal: &Vector3<f64>,
+    distance: f64,
+    other: OtherSide,
+    relative: bool,
+    jacobian: &mut Matrix3xX<f64>,
+    gradient: &mut [f64],
+) -> DistanceRate {
     let c = &features.link_core;
     let o = &features.obstacle_core;
+    if relative {
+        for (i, g) in gradient.iter_mut().enumerate() {
+            *g = -normal.dot(&jacobian.column(i));
+        }
+    } else {
+        gradient.fill(0.0);
+    }
     point_jacobian(robot, kin, body, c, jacobian);
     for (i, g) in gradient.iter_mut().enumerate() {
-        *g = normal.dot(&jacobian.column(i));
+        *g += normal.dot(&jacobian.column(i));
     }
-    let w = kin.point_velocity(body, c) - obstacle.point_velocity(o);
-    let a = point_bias_acceleration(kin, body, c) - obstacle.point_acceleration(o);
+    let w = kin.point_velocity(body, c) - other.velocity;
+    let a = point_bias_acceleration(kin, body, c) - other.acceleration;
     let rho = (c - o).dot(normal);
     let mut bias = normal.dot(&a);
     if rho > TOUCHING {
@@ -99,7 +190,7 @@ pub fn distance_dynamics(
             &(normal * rho),
             &w,
             &kin.angular_velocity(body),
-            &obstacle.motion().angular_velocity,
+            &other.angular_velocity,
         );
         bias += (tangential - sliding) / rho;
     }

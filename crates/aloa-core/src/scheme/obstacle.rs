@@ -45,15 +45,23 @@ pub fn pair_cutoff(scheme: Scheme, settings: &SchemeSettings) -> f64 {
 /// The identity of a pair's row, stable from one tick to the next so the solver can carry
 /// the row's dual across steps: `link × n_obstacles + obstacle`, in `0..links × obstacles`;
 /// a point-cloud pair adds `(point + 1) · 2⁴⁰`, so each of a cloud's pairs with one link
-/// has its own key. Rows of another kind should take keys from `links × obstacles` on,
-/// below `2⁴⁰`.
+/// has its own key. A self-collision pair of links `a < b` is [`SELF_PAIR_KEYS`]` + a · 2²⁰
+/// + b`. Rows of another kind should take keys from `links × obstacles` on, below
+/// [`SELF_PAIR_KEYS`].
 pub fn pair_key(pair: &Pair, n_obstacles: usize) -> u64 {
+    if let Some(other) = pair.other_link {
+        return SELF_PAIR_KEYS + ((pair.link as u64) << 20) + other as u64;
+    }
     let base = pair.link as u64 * n_obstacles as u64 + pair.obstacle as u64;
     match pair.point {
         None => base,
         Some(p) => base + ((p as u64 + 1) << 40),
     }
 }
+
+/// The first key of the self-collision rows (2³⁹: above every link–obstacle key of a scene
+/// with fewer than 2³⁹ link–obstacle combinations, below the point-cloud keys).
+pub const SELF_PAIR_KEYS: u64 = 1 << 39;
 
 /// A point held fixed on a body (body 0 is the base, which no joint moves).
 #[derive(Copy, Clone, Debug, PartialEq)]
@@ -118,11 +126,16 @@ pub fn obstacle_row(
 /// Eq. 4/5 for every pair: appends one row per pair of `pairs` to `qp`, keyed by
 /// [`pair_key`], in pair order.
 ///
+/// A self-collision pair (two links, [`Pair::other_link`]) gets eq. 4/5 for two moving
+/// points: with `C` on the first link's body and `O` on the second's,
+/// `−nᵀ(J₁(C) − J₂(O)) ddq ≤ nᵀ(J̇₁q̇ − J̇₂q̇)` ([`relative_point_motion`]) — neither point
+/// accelerates towards the other, the paper's rule read in the frame of the pair.
+///
 /// # Arguments
 /// * `links` — the link shapes the pairs' `link` indices refer to (for each one's body).
 /// * `pairs` — the pairs that get a row (those below [`pair_cutoff`]).
 /// * `n_obstacles` — the scene's size (for the keys).
-/// * `jacobian`, `row` — buffers of 3×n and n.
+/// * `jacobian`, `scratch`, `row` — buffers of 3×n, 3×n and n.
 ///
 /// # Errors
 /// [`AloaError::IndexOutOfRange`] for a pair whose link is not in `links`, and the QP's
@@ -140,23 +153,36 @@ pub fn push_obstacle_rows(
     pairs: &[Pair],
     n_obstacles: usize,
     jacobian: &mut Matrix3xX<f64>,
+    scratch: &mut Matrix3xX<f64>,
     row: &mut [f64],
     qp: &mut QpProblem,
 ) -> Result<(), AloaError> {
-    for pair in pairs {
-        let body = *links
+    let body_of = |link: usize| {
+        links
             .bodies()
-            .get(pair.link)
+            .get(link)
+            .copied()
             .ok_or(AloaError::IndexOutOfRange {
                 what: "pair link",
-                index: pair.link,
+                index: link,
                 len: links.len(),
-            })?;
+            })
+    };
+    for pair in pairs {
         let c = PairPoint {
-            body,
+            body: body_of(pair.link)?,
             point: pair.proximity.link_point,
         };
-        let bias = point_motion(robot, kin, &c, jacobian);
+        let bias = match pair.other_link {
+            None => point_motion(robot, kin, &c, jacobian),
+            Some(other) => {
+                let o = PairPoint {
+                    body: body_of(other)?,
+                    point: pair.proximity.obstacle_point,
+                };
+                relative_point_motion(robot, kin, &c, &o, jacobian, scratch)
+            }
+        };
         let b = obstacle_row(&pair.proximity.normal, jacobian, &bias, row);
         qp.push_inequality(row, b, pair_key(pair, n_obstacles))?;
     }

@@ -137,6 +137,14 @@ pub struct CbfSettings {
     /// task's null space, so that repeated paths do not drift. Default 4 (critically damped
     /// with `k_d = 4`); 0 for damping alone.
     pub posture: f64,
+    /// `d_self` (m): the distance between two links of the robot that counts as a
+    /// self-collision; the barrier keeps a self-collision pair at
+    /// `d ≥ d_self + barrier_margin`, as it keeps an obstacle pair at
+    /// `d ≥ d_inner + barrier_margin`. Default 0.005: the URDF collision shapes of an arm
+    /// already wrap its surface, and the links of a wrist pass within millimetres of each
+    /// other (the UR5's forearm and wrist-2 hulls are 6.7 mm apart at its home pose), so
+    /// `d_inner`'s 5 cm would forbid poses the arm is made for.
+    pub d_self: f64,
 }
 
 impl Default for CbfSettings {
@@ -147,6 +155,7 @@ impl Default for CbfSettings {
             barrier_margin: 0.001,
             damping: 4.0,
             posture: 4.0,
+            d_self: 0.005,
         }
     }
 }
@@ -171,6 +180,7 @@ impl CbfSettings {
             ("barrier_margin", self.barrier_margin),
             ("damping", self.damping),
             ("posture", self.posture),
+            ("d_self", self.d_self),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return bad(name, "must be finite and non-negative");

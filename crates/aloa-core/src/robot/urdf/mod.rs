@@ -199,6 +199,8 @@ fn build(
         limits,
         chain_points,
         links: segments.clone(),
+        self_config: None,
+        self_collision: Default::default(),
         segments,
         collision: collision.geometry,
         skipped_meshes: collision.skipped_meshes,

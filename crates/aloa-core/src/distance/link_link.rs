@@ -1,0 +1,128 @@
+//! One link shape against another: the distance of a self-collision pair.
+//!
+//! The same queries as a link against an obstacle, with the second link in the obstacle's
+//! place: capsule–capsule by the segment–segment closed form, capsule–polytope by the
+//! capsule–polytope GJK (roles swapped when the polytope is the first link), and
+//! polytope–polytope by the polytope GJK with its separating-axis penetration. No query of
+//! its own: each case calls the one the link–obstacle pairs use.
+//!
+//! The result is a [`Proximity`] in the usual conventions, seen from the first link:
+//! `link_point` on the first link's surface, `obstacle_point` on the second's, `normal`
+//! from the second towards the first (the way out when they overlap), and
+//! `link_point − obstacle_point = distance · normal`.
+
+use super::capsule_convex::contact_capsule_polytope;
+use super::capsule_primitive::contact_capsule_capsule;
+use super::link::{Capsule, LinkShape};
+use super::link_polytope::{LinkPolytope, PolytopeKind};
+use super::obstacle::polytope_around;
+use super::polytope_polytope::{contact_polytope_polytope, PlacedPolytope};
+use super::proximity::Proximity;
+
+/// Signed distance between two link shapes, with witnesses (module documentation).
+///
+/// # Arguments
+/// * `link` — the first link's shape, world coordinates (the pair's `link`).
+/// * `other` — the second link's shape, world coordinates (the pair's `other_link`).
+///
+/// # Returns
+/// The [`Proximity`] seen from `link`: `C` on `link`, `O` on `other`, the normal from `O`
+/// towards `C`. Swapping the arguments swaps the witnesses and negates the normal (up to
+/// the tie-breaking of degenerate configurations).
+///
+/// # Performance
+/// Two capsules: one closed form, 10–20 ns. A capsule and a box or hull: one GJK, a few
+/// hundred ns. Two polytopes: one GJK apart (a few µs for 64-vertex hulls), the
+/// separating-axis search over face normals and edge pairs when they overlap. No
+/// allocation.
+pub fn contact_link_link(link: &LinkShape, other: &LinkShape) -> Proximity {
+    match (link, other) {
+        (LinkShape::Capsule(a), LinkShape::Capsule(b)) => {
+            contact_capsule_capsule(a, &b.a, &b.b, b.radius)
+        }
+        (LinkShape::Capsule(a), LinkShape::Polytope(b)) => {
+            grow_other(capsule_polytope(a, b), b.total_radius())
+        }
+        (LinkShape::Polytope(a), LinkShape::Capsule(b)) => {
+            grow_link(polytope_around(a, b), a.total_radius())
+        }
+        (LinkShape::Polytope(a), LinkShape::Polytope(b)) => grow_other(
+            grow_link(polytope_polytope(a, b), a.total_radius()),
+            b.total_radius(),
+        ),
+    }
+}
+
+/// The signed distance of [`contact_link_link`] alone.
+#[inline]
+pub fn distance_link_link(link: &LinkShape, other: &LinkShape) -> f64 {
+    contact_link_link(link, other).distance
+}
+
+/// A capsule against a bare polytope (its radius not added).
+fn capsule_polytope(a: &Capsule, b: &LinkPolytope) -> Proximity {
+    let center = b.pose() * b.model_center();
+    let bound = (&center, b.bounding_sphere().1);
+    let (pose, axes) = (b.parry_pose(), b.axes());
+    match b.kind() {
+        PolytopeKind::Cuboid(s) => contact_capsule_polytope(a, s, pose, bound, axes),
+        PolytopeKind::Polyhedron(s) => contact_capsule_polytope(a, s, pose, bound, axes),
+        PolytopeKind::Flat(s) => contact_capsule_polytope(a, s, pose, bound, axes),
+    }
+}
+
+/// Two bare polytopes (their radii not added).
+fn polytope_polytope(a: &LinkPolytope, b: &LinkPolytope) -> Proximity {
+    let (ca, pa, xa) = (a.pose() * a.model_center(), a.parry_pose(), a.axes());
+    let (cb, pb, xb) = (b.pose() * b.model_center(), b.parry_pose(), b.axes());
+    macro_rules! pair {
+        ($l:expr, $o:expr) => {
+            contact_polytope_polytope(
+                &PlacedPolytope {
+                    shape: $l,
+                    pose: pa,
+                    center: ca,
+                    axes: xa,
+                },
+                &PlacedPolytope {
+                    shape: $o,
+                    pose: pb,
+                    center: cb,
+                    axes: xb,
+                },
+            )
+        };
+    }
+    use PolytopeKind::{Cuboid, Flat, Polyhedron};
+    match (a.kind(), b.kind()) {
+        (Cuboid(l), Cuboid(o)) => pair!(l, o),
+        (Cuboid(l), Polyhedron(o)) => pair!(l, o),
+        (Cuboid(l), Flat(o)) => pair!(l, o),
+        (Polyhedron(l), Cuboid(o)) => pair!(l, o),
+        (Polyhedron(l), Polyhedron(o)) => pair!(l, o),
+        (Polyhedron(l), Flat(o)) => pair!(l, o),
+        (Flat(l), Cuboid(o)) => pair!(l, o),
+        (Flat(l), Polyhedron(o)) => pair!(l, o),
+        (Flat(l), Flat(o)) => pair!(l, o),
+    }
+}
+
+/// The first shape grown by `r`: the same witnesses, its surface `r` nearer.
+#[inline]
+fn grow_link(p: Proximity, r: f64) -> Proximity {
+    Proximity {
+        distance: p.distance - r,
+        link_point: p.link_point - p.normal * r,
+        ..p
+    }
+}
+
+/// The second shape grown by `r`.
+#[inline]
+fn grow_other(p: Proximity, r: f64) -> Proximity {
+    Proximity {
+        distance: p.distance - r,
+        obstacle_point: p.obstacle_point + p.normal * r,
+        ..p
+    }
+}

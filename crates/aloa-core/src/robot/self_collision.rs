@@ -1,0 +1,327 @@
+//! Which pairs of the robot's own link shapes are checked against each other: the
+//! self-collision pairs (Pinocchio's `GeometryModel::collisionPairs`, MoveIt's allowed
+//! collision matrix).
+//!
+//! # The rule
+//!
+//! Every pair of link shapes `(a, b)`, `a < b`, is a candidate, minus:
+//!
+//! 1. **Same body** — both shapes move with one body: two collision elements of one URDF
+//!    link, or of links joined through fixed joints (they never move relative to each other).
+//! 2. **Adjacent** — their bodies are parent and child in the chain (body `k` and `k + 1`):
+//!    the joint between them keeps them in contact by design.
+//! 3. **Disabled by the SRDF** — a `<disable_collisions link1 link2/>` entry names the two
+//!    shapes' URDF links (in either order), whatever its reason.
+//! 4. **In collision at home** — the pair overlaps at the robot's home configuration
+//!    ([`Robot::home`]; MoveIt's "default" rule): the shapes are coarser than the links
+//!    there (e.g. two hulls of a folded wrist), and a row could not be met from the start.
+//! 5. **Always in collision** — the pair overlaps (signed distance `< 0`) in at least
+//!    [`always_fraction`](SelfCollisionOptions::always_fraction) (95%) of the sampled
+//!    configurations: a modelling artefact, e.g. capsules around cylinders overhanging each
+//!    other at a joint; a row could never be met.
+//! 6. **Never close** — the pair never comes closer than
+//!    [`never_margin`](SelfCollisionOptions::never_margin) (0.10 m) in any sampled
+//!    configuration: the joint limits keep it apart. The margin is there so that a pair
+//!    that can come *close* is kept, not only one that can touch.
+//!
+//! Rules 4–6 are MoveIt setup assistant's ("default", "always" and "never in collision",
+//! the same 95% threshold); 5 and 6 are decided on [`samples`](SelfCollisionOptions::samples) (1000) configurations drawn
+//! uniformly within the position limits (a joint without limits: within `[−π, π]` for a
+//! revolute joint, `[−1, 1]` m for a prismatic one) by a splitmix64 generator seeded with
+//! [`seed`](SelfCollisionOptions::seed) (`0x5E1F_C011`). The result is deterministic: the
+//! same robot, geometry, SRDF and options give the same pairs, on every platform.
+//!
+//! What sampling cannot promise: a pair excluded as "never close" was apart in every
+//! sample, not in every configuration; with 1000 samples a region of the configuration
+//! space of less than about 0.3% of its volume can be missed (probability 5% of missing a
+//! region of 0.3%). The margin makes such a miss a pair that came within 0.10 m of nothing,
+//! rather than one that touched. Raise `samples` for a tighter answer; the cost is linear.
+//!
+//! # Performance
+//! One forward kinematics and one [`contact_link_link`] per candidate pair per sample, once,
+//! when the pairs are generated (see `README.md` for the measured cost on the Panda and the
+//! UR5).
+
+use std::fmt;
+
+use super::{LinkGeometry, Robot, Srdf};
+use crate::campaign::rng::SplitMix64;
+use crate::distance::contact_link_link;
+use crate::error::AloaError;
+use crate::kinematics::{forward_kinematics, KinematicsData};
+use crate::placement::update_placements;
+use nalgebra::DVector;
+
+/// How the sampled rules 5 and 6 of the [module documentation](self) are applied.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct SelfCollisionOptions {
+    /// Configurations sampled within the position limits. Default 1000; 0 skips rules 5
+    /// and 6.
+    pub samples: usize,
+    /// Seed of the splitmix64 generator that draws them. Default `0x5E1F_C011`.
+    pub seed: u64,
+    /// A pair never closer than this (m) in any sample is left out. Default 0.10 m.
+    pub never_margin: f64,
+    /// A pair overlapping in at least this fraction of the samples is left out. Default
+    /// 0.95 (MoveIt's).
+    pub always_fraction: f64,
+}
+
+impl Default for SelfCollisionOptions {
+    fn default() -> Self {
+        Self {
+            samples: 1000,
+            seed: 0x5E1F_C011,
+            never_margin: 0.10,
+            always_fraction: 0.95,
+        }
+    }
+}
+
+impl SelfCollisionOptions {
+    /// Checks the options: a finite margin `≥ 0`, a fraction in `(0, 1]`.
+    ///
+    /// # Errors
+    /// [`AloaError::InvalidSetting`] naming the option.
+    pub fn validate(&self) -> Result<(), AloaError> {
+        if !(self.never_margin.is_finite() && self.never_margin >= 0.0) {
+            return Err(AloaError::InvalidSetting {
+                name: "never_margin",
+                reason: "must be finite and >= 0".into(),
+            });
+        }
+        if !(self.always_fraction > 0.0 && self.always_fraction <= 1.0) {
+            return Err(AloaError::InvalidSetting {
+                name: "always_fraction",
+                reason: "must be in (0, 1]".into(),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Why a pair of link shapes is not checked (the rules of the [module documentation](self)).
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
+pub enum SelfPairExclusion {
+    /// Both shapes move with one body.
+    SameBody,
+    /// Their bodies are parent and child.
+    Adjacent,
+    /// The SRDF disables the pair.
+    Srdf,
+    /// In collision at the home configuration.
+    Home,
+    /// In collision in at least `always_fraction` of the samples.
+    Always,
+    /// Never closer than `never_margin` in the samples.
+    Never,
+}
+
+impl SelfPairExclusion {
+    /// Lowercase name: `"same_body"`, `"adjacent"`, `"srdf"`, `"home"`, `"always"`, `"never"`.
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            Self::SameBody => "same_body",
+            Self::Adjacent => "adjacent",
+            Self::Srdf => "srdf",
+            Self::Home => "home",
+            Self::Always => "always",
+            Self::Never => "never",
+        }
+    }
+}
+
+impl fmt::Display for SelfPairExclusion {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// What a robot's self-collision check is made of: the SRDF's disabled link pairs and the
+/// options it was generated with (kept so the pairs follow a change of the link shapes or
+/// limits).
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[derive(Clone, Debug, Default, PartialEq)]
+pub(crate) struct SelfCollisionConfig {
+    pub disabled: Vec<(String, String)>,
+    pub options: SelfCollisionOptions,
+}
+
+impl SelfCollisionConfig {
+    pub fn new(srdf: Option<&Srdf>, options: SelfCollisionOptions) -> Self {
+        Self {
+            disabled: srdf
+                .map(|s| {
+                    s.disabled_collisions
+                        .iter()
+                        .map(|p| (p.link1.clone(), p.link2.clone()))
+                        .collect()
+                })
+                .unwrap_or_default(),
+            options,
+        }
+    }
+
+    fn is_disabled(&self, a: &str, b: &str) -> bool {
+        self.disabled
+            .iter()
+            .any(|(x, y)| (x == a && y == b) || (x == b && y == a))
+    }
+}
+
+/// The self-collision pairs of a robot's link shapes, and the pairs left out with the
+/// reason (the rule is in the [module documentation](self)).
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SelfCollision {
+    /// Shape index pairs `(a, b)`, `a < b`, sorted.
+    pairs: Vec<(usize, usize)>,
+    /// `(a, b, reason)`, sorted by `(a, b)`.
+    excluded: Vec<(usize, usize, SelfPairExclusion)>,
+}
+
+impl SelfCollision {
+    /// The pairs of `geometry` (shapes on `robot`'s bodies) to check, by the rule of the
+    /// [module documentation](self).
+    ///
+    /// # Arguments
+    /// * `robot` — the robot whose limits the samples are drawn within (its own link shapes
+    ///   are not used: `geometry` is).
+    /// * `geometry` — the link shapes, e.g. [`Robot::link_geometry`].
+    /// * `srdf` — optional; its `<disable_collisions>` entries are matched against the
+    ///   shapes' names (URDF link names for URDF collision geometry).
+    /// * `options` — the sampling (defaults: 1000 samples, seed `0x5E1F_C011`, 0.10 m, 95%).
+    ///
+    /// # Errors
+    /// Invalid options or a geometry that does not fit the robot
+    /// ([`LinkGeometry::check`]).
+    ///
+    /// # Performance
+    /// `samples` forward kinematics and placements, and one exact query per candidate pair
+    /// per sample. Allocates its result and one workspace.
+    pub fn generate(
+        robot: &Robot,
+        geometry: &LinkGeometry,
+        srdf: Option<&Srdf>,
+        options: &SelfCollisionOptions,
+    ) -> Result<Self, AloaError> {
+        Self::from_config(robot, geometry, &SelfCollisionConfig::new(srdf, *options))
+    }
+
+    pub(crate) fn from_config(
+        robot: &Robot,
+        geometry: &LinkGeometry,
+        config: &SelfCollisionConfig,
+    ) -> Result<Self, AloaError> {
+        let options = &config.options;
+        options.validate()?;
+        geometry.check(robot.n_bodies())?;
+        let (names, bodies) = (geometry.names(), geometry.bodies());
+        let mut out = Self::default();
+        let mut candidates = Vec::new();
+        for a in 0..geometry.len() {
+            for b in a + 1..geometry.len() {
+                let reason = if bodies[a] == bodies[b] {
+                    Some(SelfPairExclusion::SameBody)
+                } else if bodies[a].abs_diff(bodies[b]) == 1 {
+                    Some(SelfPairExclusion::Adjacent)
+                } else if config.is_disabled(&names[a], &names[b]) {
+                    Some(SelfPairExclusion::Srdf)
+                } else {
+                    None
+                };
+                match reason {
+                    Some(r) => out.excluded.push((a, b, r)),
+                    None => candidates.push((a, b)),
+                }
+            }
+        }
+        let mut kin = KinematicsData::new(robot);
+        let mut placed = geometry.shapes().to_vec();
+        let n = robot.dof();
+        let dq = DVector::zeros(n);
+        // Rule 4 at home.
+        forward_kinematics(robot, &mut kin, robot.home().as_view(), dq.as_view());
+        update_placements(geometry, &kin, &mut placed)?;
+        candidates.retain(|&(a, b)| {
+            let apart = contact_link_link(&placed[a], &placed[b]).distance >= 0.0;
+            if !apart {
+                out.excluded.push((a, b, SelfPairExclusion::Home));
+            }
+            apart
+        });
+        if options.samples == 0 || candidates.is_empty() {
+            out.pairs = candidates;
+            out.excluded.sort_unstable_by_key(|e| (e.0, e.1));
+            return Ok(out);
+        }
+        // Rules 5 and 6 over seeded samples within the limits.
+        let mut overlaps = vec![0usize; candidates.len()];
+        let mut nearest = vec![f64::INFINITY; candidates.len()];
+        let mut rng = SplitMix64::new(options.seed);
+        let limits = robot.limits();
+        let mut q = DVector::zeros(n);
+        for _ in 0..options.samples {
+            for (i, qi) in q.iter_mut().enumerate() {
+                let (lo, hi) = sample_range(robot, i, limits.q_min[i], limits.q_max[i]);
+                *qi = rng.uniform(lo, hi);
+            }
+            forward_kinematics(robot, &mut kin, q.as_view(), dq.as_view());
+            update_placements(geometry, &kin, &mut placed)?;
+            for (k, &(a, b)) in candidates.iter().enumerate() {
+                let d = contact_link_link(&placed[a], &placed[b]).distance;
+                if d < 0.0 {
+                    overlaps[k] += 1;
+                }
+                nearest[k] = nearest[k].min(d);
+            }
+        }
+        let always = options.always_fraction * options.samples as f64;
+        for (k, &(a, b)) in candidates.iter().enumerate() {
+            if overlaps[k] as f64 >= always {
+                out.excluded.push((a, b, SelfPairExclusion::Always));
+            } else if nearest[k] > options.never_margin {
+                out.excluded.push((a, b, SelfPairExclusion::Never));
+            } else {
+                out.pairs.push((a, b));
+            }
+        }
+        out.excluded.sort_unstable_by_key(|e| (e.0, e.1));
+        Ok(out)
+    }
+
+    /// The pairs to check: shape indices `(a, b)`, `a < b`, sorted.
+    pub fn pairs(&self) -> &[(usize, usize)] {
+        &self.pairs
+    }
+
+    /// The pairs left out, `(a, b, reason)`, sorted by `(a, b)`.
+    pub fn excluded(&self) -> &[(usize, usize, SelfPairExclusion)] {
+        &self.excluded
+    }
+
+    /// `true` if there is no pair to check.
+    pub fn is_empty(&self) -> bool {
+        self.pairs.is_empty()
+    }
+}
+
+/// The range a variable is sampled in: its position limits, or a turn (a metre for a
+/// prismatic joint) where a limit is infinite.
+fn sample_range(robot: &Robot, variable: usize, lo: f64, hi: f64) -> (f64, f64) {
+    let prismatic = robot
+        .joints()
+        .iter()
+        .find(|j| j.coupling.variable == variable)
+        .is_some_and(|j| j.kind == super::JointKind::Prismatic);
+    let span = if prismatic { 1.0 } else { std::f64::consts::PI };
+    let lo = if lo.is_finite() { lo } else { -span };
+    let hi = if hi.is_finite() { hi } else { span };
+    if lo <= hi {
+        (lo, hi)
+    } else {
+        (hi, lo)
+    }
+}
