@@ -48,6 +48,12 @@ impl PyStepOutput {
     fn min_distance(&self) -> f64 {
         self.inner.min_distance
     }
+    /// Minimum distance between two links over the robot's self-collision pairs (m; inf
+    /// without pairs or with `self_collision=False`).
+    #[getter]
+    fn min_self_distance(&self) -> f64 {
+        self.inner.min_self_distance
+    }
     #[getter]
     fn tracking_error(&self) -> f64 {
         self.inner.tracking_error

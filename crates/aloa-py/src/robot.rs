@@ -2,15 +2,16 @@
 
 use crate::convert::{array1, array_matrix, array_points, vector, vector3, Finite};
 use crate::errors::{catch, from_core, from_urdf, guard, internal, value_error, UrdfWarning};
-use crate::scene::{isometry, pose_matrix};
+use crate::scene::{isometry, pose_matrix, PyPair};
 use aloa_core::distance::LinkShape;
 use aloa_core::kinematics::{
     forward_kinematics, tip_angular_bias_acceleration, tip_angular_jacobian,
     tip_angular_jacobian_dot, tip_bias_acceleration, tip_jacobian, tip_jacobian_dot,
 };
-use aloa_core::robot::MeshShape;
+use aloa_core::distance::{DistanceData, Scene};
+use aloa_core::robot::{MeshShape, SelfCollisionOptions, Srdf};
 use aloa_core::{
-    placed, KinematicsData, LimitsUpdate, LinkGeometry, Robot, UrdfError, UrdfOptions,
+    placed, AloaError, KinematicsData, LimitsUpdate, LinkGeometry, Robot, UrdfError, UrdfOptions,
 };
 use nalgebra::{DVector, Isometry3, Matrix3xX, Translation3};
 use numpy::ndarray::Array3;
@@ -57,12 +58,12 @@ impl Placement {
         })
     }
 
-    fn apply(self, mut robot: Robot) -> PyResult<Robot> {
+    fn apply(self, mut robot: Robot) -> Result<Robot, AloaError> {
         if let Some(o) = self.tip_offset {
-            robot = robot.with_tip_offset(o).map_err(from_core)?;
+            robot = robot.with_tip_offset(o)?;
         }
         if let Some(p) = self.base_pose {
-            robot = robot.with_base_pose(p).map_err(from_core)?;
+            robot = robot.with_base_pose(p)?;
         }
         Ok(robot)
     }
@@ -106,10 +107,26 @@ fn urdf_options(
     Ok((options, use_urdf))
 }
 
-/// `robot` using its URDF collision geometry as its link shapes.
-fn with_urdf_links(robot: Robot) -> PyResult<Robot> {
-    let links = LinkGeometry::from_collision(&robot).map_err(from_core)?;
-    robot.with_link_geometry(links).map_err(from_core)
+/// `robot` using its URDF collision geometry as its link shapes (which turns its
+/// self-collision check on, with the SRDF's disabled pairs if it was given one).
+fn with_urdf_links(robot: Robot) -> Result<Robot, AloaError> {
+    let links = LinkGeometry::from_collision(&robot)?;
+    robot.with_link_geometry(links)
+}
+
+/// An `srdf=` argument: the document's text (starting with `<`) or a path to it.
+fn read_srdf(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<Srdf> {
+    if let Ok(text) = obj.extract::<String>() {
+        if text.trim_start().starts_with('<') {
+            return Srdf::parse(&text).map_err(from_urdf);
+        }
+    }
+    let path: PathBuf = obj
+        .extract()
+        .map_err(|_| value_error("srdf", "expected the SRDF's text or a path to it"))?;
+    py.detach(|| catch(|| Srdf::from_file(&path)))
+        .map_err(internal)?
+        .map_err(from_urdf)
 }
 
 /// One link shape as a dict (coordinates in the frame the shape is given in).
@@ -191,21 +208,43 @@ pub struct PyRobot {
 }
 
 impl PyRobot {
-    /// The loaded robot, placed, with its link model chosen and its warnings issued.
+    /// The loaded robot, placed, with its link model chosen (and with it its
+    /// self-collision pairs, generated without the GIL) and its warnings issued.
     fn finish(
         py: Python<'_>,
         robot: Robot,
         placement: Placement,
         use_urdf: bool,
+        srdf: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let inner = guard(|| {
-            let robot = placement.apply(robot)?;
-            if use_urdf {
-                with_urdf_links(robot)
-            } else {
-                Ok(robot)
+        let srdf = match srdf {
+            Some(_) if !use_urdf => {
+                return Err(value_error(
+                    "srdf",
+                    "names URDF links: it needs collision=\"urdf\" (the paper's segments \
+                     are not URDF links)",
+                ))
             }
-        })?;
+            Some(obj) => Some(read_srdf(py, obj)?),
+            None => None,
+        };
+        let inner = py
+            .detach(|| {
+                catch(|| -> Result<Robot, AloaError> {
+                    let mut robot = placement.apply(robot)?;
+                    if let Some(srdf) = &srdf {
+                        // Set first so that the collision links are sampled once, with it.
+                        robot = robot
+                            .with_self_collision(Some(srdf), &SelfCollisionOptions::default())?;
+                    }
+                    if use_urdf {
+                        robot = with_urdf_links(robot)?;
+                    }
+                    Ok(robot)
+                })
+            })
+            .map_err(internal)?
+            .map_err(from_core)?;
         warn_all(py, &inner)?;
         Ok(Self { inner })
     }
@@ -261,9 +300,13 @@ impl PyRobot {
     /// flange, by the rule in the Rust docs of `aloa_core::robot::urdf::tip`) of a URDF
     /// file. `collision="urdf"` makes the URDF's collision elements the link shapes (meshes
     /// as convex hulls, or fitted capsules with `mesh="capsule"`, found through
-    /// `package_dirs` and the file's own folders). The file is read without the GIL.
+    /// `package_dirs` and the file's own folders) and turns the self-collision check on:
+    /// every pair of non-adjacent links, less those the optional `srdf` (its text, or a
+    /// path to it) disables and those in collision at home, always in collision or never
+    /// within 0.10 m over 1000 seeded samples (`self_collision_pairs`). The file is read
+    /// without the GIL.
     #[staticmethod]
-    #[pyo3(signature = (path, base_link=None, tip_link=None, *, tip_offset=None, base_pose=None, collision="segments", mesh="hull", package_dirs=None))]
+    #[pyo3(signature = (path, base_link=None, tip_link=None, *, tip_offset=None, base_pose=None, collision="segments", mesh="hull", package_dirs=None, srdf=None))]
     #[allow(clippy::too_many_arguments)]
     fn from_urdf(
         py: Python<'_>,
@@ -275,17 +318,18 @@ impl PyRobot {
         collision: &str,
         mesh: &str,
         package_dirs: Option<Vec<PathBuf>>,
+        srdf: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let placement = Placement::read(tip_offset, base_pose)?;
         let (options, use_urdf) = urdf_options(base_link, tip_link, collision, mesh, package_dirs)?;
         let robot = load_detached(py, || Robot::from_urdf_file_with(&path, &options))?;
-        Self::finish(py, robot, placement, use_urdf)
+        Self::finish(py, robot, placement, use_urdf, srdf)
     }
 
     /// Like `from_urdf`, from the document's text (relative mesh paths are taken from the
     /// current directory).
     #[staticmethod]
-    #[pyo3(signature = (text, base_link=None, tip_link=None, *, tip_offset=None, base_pose=None, collision="segments", mesh="hull", package_dirs=None))]
+    #[pyo3(signature = (text, base_link=None, tip_link=None, *, tip_offset=None, base_pose=None, collision="segments", mesh="hull", package_dirs=None, srdf=None))]
     #[allow(clippy::too_many_arguments)]
     fn from_urdf_string(
         py: Python<'_>,
@@ -297,11 +341,12 @@ impl PyRobot {
         collision: &str,
         mesh: &str,
         package_dirs: Option<Vec<PathBuf>>,
+        srdf: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let placement = Placement::read(tip_offset, base_pose)?;
         let (options, use_urdf) = urdf_options(base_link, tip_link, collision, mesh, package_dirs)?;
         let robot = load_detached(py, || Robot::from_urdf_str_with(&text, &options))?;
-        Self::finish(py, robot, placement, use_urdf)
+        Self::finish(py, robot, placement, use_urdf, srdf)
     }
 
     /// The link shapes the robot uses (its `link_model`), each a dict with `name` (the URDF
@@ -344,6 +389,98 @@ impl PyRobot {
             "urdf"
         } else {
             "custom"
+        }
+    }
+
+    /// The self-collision pairs checked, as `(link_name, link_name)` (empty unless the
+    /// robot uses its URDF collision geometry or `with_self_collision` turned them on).
+    #[getter]
+    fn self_collision_pairs(&self) -> Vec<(String, String)> {
+        let names = self.inner.link_geometry().names();
+        self.inner
+            .self_collision()
+            .pairs()
+            .iter()
+            .map(|&(a, b)| (names[a].clone(), names[b].clone()))
+            .collect()
+    }
+
+    /// The link pairs left out of the self-collision check, as `(link_name, link_name,
+    /// reason)`, reason one of `"same_body"`, `"adjacent"`, `"srdf"`, `"home"`, `"always"`,
+    /// `"never"`.
+    #[getter]
+    fn self_collision_excluded(&self) -> Vec<(String, String, &'static str)> {
+        let names = self.inner.link_geometry().names();
+        self.inner
+            .self_collision()
+            .excluded()
+            .iter()
+            .map(|&(a, b, r)| (names[a].clone(), names[b].clone(), r.as_str()))
+            .collect()
+    }
+
+    /// `True` if the robot checks its link shapes against each other.
+    #[getter]
+    fn checks_self_collision(&self) -> bool {
+        self.inner.checks_self_collision()
+    }
+
+    /// The self-collision pairs at `q`, each a `Pair` naming both links (`link_name`,
+    /// `other_link_name`; `obstacle` is `None`), in the order of `self_collision_pairs`.
+    fn self_distances(&self, q: &Bound<'_, PyAny>) -> PyResult<Vec<PyPair>> {
+        let kin = self.kinematics(q, None)?;
+        let robot = &self.inner;
+        let data = guard(|| {
+            let links = placed(robot.link_geometry(), &kin).map_err(from_core)?;
+            let empty = Scene::new(Vec::new());
+            let mut data = DistanceData::new(links.len(), &empty)
+                .with_self_pairs(robot.self_collision().pairs())
+                .map_err(crate::errors::from_scene)?;
+            data.compute(&empty, &links, f64::INFINITY)
+                .map_err(crate::errors::from_scene)?;
+            Ok(data)
+        })?;
+        let names = robot.link_geometry().names();
+        Ok(data
+            .pairs()
+            .iter()
+            .map(|p| PyPair::named(*p, names))
+            .collect())
+    }
+
+    /// The same robot checking its link shapes against each other, with the pairs of the
+    /// optional `srdf` (text or path) disabled and the sampled rules' options: `samples`
+    /// configurations drawn with `seed`, pairs never within `never_margin` (m) or in
+    /// collision in at least `always_fraction` of them left out.
+    #[pyo3(signature = (srdf=None, *, samples=1000, seed=0x5E1F_C011, never_margin=0.10, always_fraction=0.95))]
+    fn with_self_collision(
+        &self,
+        py: Python<'_>,
+        srdf: Option<&Bound<'_, PyAny>>,
+        samples: usize,
+        seed: u64,
+        never_margin: f64,
+        always_fraction: f64,
+    ) -> PyResult<Self> {
+        let srdf = srdf.map(|s| read_srdf(py, s)).transpose()?;
+        let options = SelfCollisionOptions {
+            samples,
+            seed,
+            never_margin,
+            always_fraction,
+        };
+        let robot = self.inner.clone();
+        let inner = py
+            .detach(|| catch(|| robot.with_self_collision(srdf.as_ref(), &options)))
+            .map_err(internal)?
+            .map_err(from_core)?;
+        Ok(Self { inner })
+    }
+
+    /// The same robot without self-collision pairs.
+    fn without_self_collision(&self) -> Self {
+        Self {
+            inner: self.inner.clone().without_self_collision(),
         }
     }
 

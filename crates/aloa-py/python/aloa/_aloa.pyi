@@ -14,6 +14,7 @@ SETTINGS: list[SettingInfo]
 
 _F = npt.NDArray[np.float64]
 _U = npt.NDArray[np.uint32]
+SelfPairReason = Literal["same_body", "adjacent", "srdf", "home", "always", "never"]
 StatusName = Literal[
     "solved",
     "relaxed",
@@ -80,11 +81,13 @@ class RunSettings(TypedDict, total=False):
     max_rows: int  # most obstacle rows per QP, each link's nearest first (64)
     pairs_per_cloud: int  # pairs of one link with one point cloud (1)
     cluster_radius: float  # least distance between one link's cloud points, m (0.05)
+    self_collision: bool  # rows for the robot's own link pairs (robots with collision geometry) (True)
     barrier_rate: float  # cbf: how fast a pair's braking margin may shrink, 1/s (10)
     brake_fraction: float  # cbf: share of the acceleration limits braking plans with (0.5)
     barrier_margin: float  # cbf: distance kept above d_inner, m (0.001)
     damping: float  # cbf: null-space damping of joint velocities, 1/s (4)
     posture: float  # cbf: null-space pull towards the home posture, 1/s^2 (4)
+    d_self: float  # cbf: closer between two links counts as a self-collision, m (0.005)
 
 class Settings(RunSettings, total=False):
     """Keyword settings of ``Controller``: a run's, and its own control period."""
@@ -121,6 +124,7 @@ class Robot:
         collision: Literal["segments", "urdf"] = "segments",
         mesh: Literal["hull", "capsule"] = "hull",
         package_dirs: Sequence[str | PathLike[str]] | None = None,
+        srdf: str | PathLike[str] | None = None,
     ) -> Robot:
         """The chain from base_link (default: the root; its frame is the world frame unless
         base_pose places it) to tip_link (default: the arm's flange: the end of the longest
@@ -130,8 +134,11 @@ class Robot:
         tip_offset: a point (3,) or a 4x4 frame in the tip link. collision="urdf": the
         URDF's collision elements are the link shapes (spheres, capsules, cylinders as
         capsules, boxes, meshes as convex hulls or, mesh="capsule", fitted capsules; package://
-        resolved in package_dirs, then the file's own folders). The file is read without
-        the GIL; FIFOs, devices and files over 32 MiB are refused."""
+        resolved in package_dirs, then the file's own folders), and the robot checks its
+        links against each other (self_collision_pairs): non-adjacent pairs, less those the
+        optional srdf (its text or a path) disables and those in collision at home, always
+        in collision or never within 0.10 m over 1000 seeded samples. The file is read
+        without the GIL; FIFOs, devices and files over 32 MiB are refused."""
     @staticmethod
     def from_urdf_string(
         text: str,
@@ -143,6 +150,7 @@ class Robot:
         collision: Literal["segments", "urdf"] = "segments",
         mesh: Literal["hull", "capsule"] = "hull",
         package_dirs: Sequence[str | PathLike[str]] | None = None,
+        srdf: str | PathLike[str] | None = None,
     ) -> Robot: ...
     @property
     def link_shapes(self) -> list[dict[str, Any]]:
@@ -153,6 +161,28 @@ class Robot:
         """The link shapes at q, world frame."""
     @property
     def link_model(self) -> Literal["segments", "urdf", "custom"]: ...
+    @property
+    def self_collision_pairs(self) -> list[tuple[str, str]]:
+        """The link pairs checked against each other (URDF link names)."""
+    @property
+    def self_collision_excluded(self) -> list[tuple[str, str, SelfPairReason]]:
+        """The link pairs left out of the self-collision check, with the reason."""
+    @property
+    def checks_self_collision(self) -> bool: ...
+    def self_distances(self, q: npt.ArrayLike) -> list[Pair]:
+        """The self-collision pairs at q, each naming both links (obstacle None)."""
+    def with_self_collision(
+        self,
+        srdf: str | PathLike[str] | None = None,
+        *,
+        samples: int = 1000,
+        seed: int = 0x5E1FC011,
+        never_margin: float = 0.10,
+        always_fraction: float = 0.95,
+    ) -> Robot:
+        """A copy checking its link shapes against each other (the rule of
+        self_collision_pairs, with these options)."""
+    def without_self_collision(self) -> Robot: ...
     def with_link_radii(self, radii: npt.ArrayLike) -> Robot:
         """A copy with one radius per link shape (a capsule's radius; a box or hull grows)."""
     def with_limits(
@@ -340,14 +370,19 @@ class PointCloud(Obstacle):
 
 @final
 class Pair:
-    """One link-obstacle pair; link_point - obstacle_point = distance * normal."""
+    """One link-obstacle pair, or a self-collision pair of two links (obstacle None,
+    other_link set); link_point - obstacle_point = distance * normal."""
 
     @property
     def link(self) -> int: ...
     @property
     def link_name(self) -> str: ...
     @property
-    def obstacle(self) -> int: ...
+    def obstacle(self) -> int | None: ...
+    @property
+    def other_link(self) -> int | None: ...
+    @property
+    def other_link_name(self) -> str | None: ...
     @property
     def point(self) -> int | None:
         """For a point cloud, the point's index (in the order given); else None."""
@@ -396,6 +431,9 @@ class StepOutput:
     def active_pairs(self) -> int: ...
     @property
     def min_distance(self) -> float: ...
+    @property
+    def min_self_distance(self) -> float:
+        """Smallest distance between two links over the self-collision pairs (inf: none)."""
     @property
     def tracking_error(self) -> float: ...
     @property
