@@ -4,11 +4,11 @@ use crate::convert::{array1, array_matrix, array_points, vector, vector3, Finite
 use crate::errors::{catch, from_core, from_urdf, guard, internal, value_error, UrdfWarning};
 use crate::scene::{isometry, pose_matrix, PyPair};
 use aloa_core::distance::LinkShape;
+use aloa_core::distance::{DistanceData, Scene};
 use aloa_core::kinematics::{
     forward_kinematics, tip_angular_bias_acceleration, tip_angular_jacobian,
     tip_angular_jacobian_dot, tip_bias_acceleration, tip_jacobian, tip_jacobian_dot,
 };
-use aloa_core::distance::{DistanceData, Scene};
 use aloa_core::robot::{MeshShape, SelfCollisionOptions, Srdf};
 use aloa_core::{
     placed, AloaError, KinematicsData, LimitsUpdate, LinkGeometry, Robot, UrdfError, UrdfOptions,
@@ -302,7 +302,7 @@ impl PyRobot {
     /// as convex hulls, or fitted capsules with `mesh="capsule"`, found through
     /// `package_dirs` and the file's own folders) and turns the self-collision check on:
     /// every pair of non-adjacent links, less those the optional `srdf` (its text, or a
-    /// path to it) disables and those in collision at home, always in collision or never
+    /// path to it) disables and those within 1 cm at home, always in collision or never
     /// within 0.10 m over 1000 seeded samples (`self_collision_pairs`). The file is read
     /// without the GIL.
     #[staticmethod]
@@ -451,8 +451,10 @@ impl PyRobot {
     /// The same robot checking its link shapes against each other, with the pairs of the
     /// optional `srdf` (text or path) disabled and the sampled rules' options: `samples`
     /// configurations drawn with `seed`, pairs never within `never_margin` (m) or in
-    /// collision in at least `always_fraction` of them left out.
-    #[pyo3(signature = (srdf=None, *, samples=1000, seed=0x5E1F_C011, never_margin=0.10, always_fraction=0.95))]
+    /// collision in at least `always_fraction` of them left out, and pairs closer than
+    /// `home_margin` (m) at home.
+    #[pyo3(signature = (srdf=None, *, samples=1000, seed=0x5E1F_C011, never_margin=0.10, always_fraction=0.95, home_margin=0.01))]
+    #[allow(clippy::too_many_arguments)]
     fn with_self_collision(
         &self,
         py: Python<'_>,
@@ -461,6 +463,7 @@ impl PyRobot {
         seed: u64,
         never_margin: f64,
         always_fraction: f64,
+        home_margin: f64,
     ) -> PyResult<Self> {
         let srdf = srdf.map(|s| read_srdf(py, s)).transpose()?;
         let options = SelfCollisionOptions {
@@ -468,6 +471,7 @@ impl PyRobot {
             seed,
             never_margin,
             always_fraction,
+            home_margin,
         };
         let robot = self.inner.clone();
         let inner = py

@@ -462,7 +462,7 @@ pub const SETTINGS: [Setting; 27] = [
     Setting {
         name: "self_collision",
         kind: SettingKind::Flag,
-        doc: "rows for the robot's own link pairs (robots with collision geometry)",
+        doc: "rows for the robot's self-collision pairs, if it has any",
         keyword: true,
         get: |s| SettingValue::Flag(s.self_collision),
         set: |s, v| {

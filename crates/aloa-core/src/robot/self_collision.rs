@@ -12,9 +12,16 @@
 //!    the joint between them keeps them in contact by design.
 //! 3. **Disabled by the SRDF** — a `<disable_collisions link1 link2/>` entry names the two
 //!    shapes' URDF links (in either order), whatever its reason.
-//! 4. **In collision at home** — the pair overlaps at the robot's home configuration
-//!    ([`Robot::home`]; MoveIt's "default" rule): the shapes are coarser than the links
-//!    there (e.g. two hulls of a folded wrist), and a row could not be met from the start.
+//! 4. **Touching at home** — the pair overlaps, or is closer than
+//!    [`home_margin`](SelfCollisionOptions::home_margin) (1 cm), at the robot's home
+//!    configuration ([`Robot::home`]; MoveIt's "default" rule, with a margin): the shapes
+//!    are coarser than the links there (two hulls around one joint housing, the hulls of a
+//!    wrist), and a barrier that keeps them apart by more could not be met from the start.
+//!    On example-robot-data's UR5 (home at zero) and Panda this leaves out exactly the
+//!    pairs that their SRDFs disable as touching by design (`base_link`–`upper_arm_link`,
+//!    `forearm_link`–`wrist_2_link`, `wrist_1_link`–`wrist_3_link`; `panda_link5`–
+//!    `panda_link7`), and it depends on the home: change it with
+//!    [`Robot::with_home`] and the pairs are generated again.
 //! 5. **Always in collision** — the pair overlaps (signed distance `< 0`) in at least
 //!    [`always_fraction`](SelfCollisionOptions::always_fraction) (95%) of the sampled
 //!    configurations: a modelling artefact, e.g. capsules around cylinders overhanging each
@@ -66,6 +73,9 @@ pub struct SelfCollisionOptions {
     /// A pair overlapping in at least this fraction of the samples is left out. Default
     /// 0.95 (MoveIt's).
     pub always_fraction: f64,
+    /// A pair closer than this (m) at the home configuration is left out. Default 0.01 m;
+    /// 0 leaves out only the pairs that overlap there.
+    pub home_margin: f64,
 }
 
 impl Default for SelfCollisionOptions {
@@ -75,21 +85,27 @@ impl Default for SelfCollisionOptions {
             seed: 0x5E1F_C011,
             never_margin: 0.10,
             always_fraction: 0.95,
+            home_margin: 0.01,
         }
     }
 }
 
 impl SelfCollisionOptions {
-    /// Checks the options: a finite margin `≥ 0`, a fraction in `(0, 1]`.
+    /// Checks the options: finite margins `≥ 0`, a fraction in `(0, 1]`.
     ///
     /// # Errors
     /// [`AloaError::InvalidSetting`] naming the option.
     pub fn validate(&self) -> Result<(), AloaError> {
-        if !(self.never_margin.is_finite() && self.never_margin >= 0.0) {
-            return Err(AloaError::InvalidSetting {
-                name: "never_margin",
-                reason: "must be finite and >= 0".into(),
-            });
+        for (name, v) in [
+            ("never_margin", self.never_margin),
+            ("home_margin", self.home_margin),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(AloaError::InvalidSetting {
+                    name,
+                    reason: "must be finite and >= 0".into(),
+                });
+            }
         }
         if !(self.always_fraction > 0.0 && self.always_fraction <= 1.0) {
             return Err(AloaError::InvalidSetting {
@@ -111,7 +127,7 @@ pub enum SelfPairExclusion {
     Adjacent,
     /// The SRDF disables the pair.
     Srdf,
-    /// In collision at the home configuration.
+    /// In collision, or closer than `home_margin`, at the home configuration.
     Home,
     /// In collision in at least `always_fraction` of the samples.
     Always,
@@ -246,7 +262,8 @@ impl SelfCollision {
         forward_kinematics(robot, &mut kin, robot.home().as_view(), dq.as_view());
         update_placements(geometry, &kin, &mut placed)?;
         candidates.retain(|&(a, b)| {
-            let apart = contact_link_link(&placed[a], &placed[b]).distance >= 0.0;
+            let d = contact_link_link(&placed[a], &placed[b]).distance;
+            let apart = d >= options.home_margin && d >= 0.0;
             if !apart {
                 out.excluded.push((a, b, SelfPairExclusion::Home));
             }

@@ -81,7 +81,7 @@ class RunSettings(TypedDict, total=False):
     max_rows: int  # most obstacle rows per QP, each link's nearest first (64)
     pairs_per_cloud: int  # pairs of one link with one point cloud (1)
     cluster_radius: float  # least distance between one link's cloud points, m (0.05)
-    self_collision: bool  # rows for the robot's own link pairs (robots with collision geometry) (True)
+    self_collision: bool  # rows for the robot's self-collision pairs, if it has any (True)
     barrier_rate: float  # cbf: how fast a pair's braking margin may shrink, 1/s (10)
     brake_fraction: float  # cbf: share of the acceleration limits braking plans with (0.5)
     barrier_margin: float  # cbf: distance kept above d_inner, m (0.001)
@@ -136,7 +136,7 @@ class Robot:
         capsules, boxes, meshes as convex hulls or, mesh="capsule", fitted capsules; package://
         resolved in package_dirs, then the file's own folders), and the robot checks its
         links against each other (self_collision_pairs): non-adjacent pairs, less those the
-        optional srdf (its text or a path) disables and those in collision at home, always
+        optional srdf (its text or a path) disables and those within 1 cm at home, always
         in collision or never within 0.10 m over 1000 seeded samples. The file is read
         without the GIL; FIFOs, devices and files over 32 MiB are refused."""
     @staticmethod
@@ -179,6 +179,7 @@ class Robot:
         seed: int = 0x5E1FC011,
         never_margin: float = 0.10,
         always_fraction: float = 0.95,
+        home_margin: float = 0.01,
     ) -> Robot:
         """A copy checking its link shapes against each other (the rule of
         self_collision_pairs, with these options)."""
