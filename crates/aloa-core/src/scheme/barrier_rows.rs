@@ -12,7 +12,9 @@
 //! self-collision one, `d_self`.
 
 use super::assemble::StepInput;
-use super::barrier::barrier_threshold;
+use super::barrier::{
+    barrier_threshold, braking_aware_margin, braking_deceleration, condition_met_by,
+};
 use super::distance_dynamics::{distance_dynamics, link_pair_distance_dynamics, DistanceRate};
 use super::obstacle::pair_key;
 use super::settings::CbfSettings;
@@ -80,8 +82,15 @@ pub fn push_barrier_rows(
             authority += g.abs() * limits.ddq_max[i].min(-limits.ddq_min[i]);
             lowest += (g * lower[i]).min(g * upper[i]);
         }
+        let brake = braking_deceleration(settings, authority);
+        let margin = braking_aware_margin(keep, &rate, brake, dt);
+        summary.min_margin = summary.min_margin.min(margin);
+        // Most pairs are far: a cheap sufficient test first, the closed form only if it
+        // fails (the same rows either way).
+        if condition_met_by(settings, keep, &rate, brake, margin, dt, lowest) {
+            continue; // cannot bind within the bounds
+        }
         let bound = barrier_threshold(settings, keep, &rate, authority, dt);
-        summary.min_margin = summary.min_margin.min(bound.margin);
         if lowest >= bound.min_accel {
             continue; // cannot bind within the bounds
         }
