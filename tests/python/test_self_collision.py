@@ -12,6 +12,7 @@
 
 from __future__ import annotations
 
+import pickle
 import warnings
 
 import numpy as np
@@ -138,6 +139,10 @@ def test_a_self_pair_names_both_links_and_adjacent_links_are_not_paired(ur5):
         assert abs(bodies[a] - bodies[b]) >= 2, (a, b)
     reasons = {(a, b): r for a, b, r in ur5.self_collision_excluded}
     assert reasons[("base_link", "shoulder_link")] == "adjacent"
+    # Kept through a pickle (robots travel to campaign workers that way).
+    again = pickle.loads(pickle.dumps(ur5))
+    assert again.self_collision_pairs == ur5.self_collision_pairs
+    assert again.self_collision_excluded == ur5.self_collision_excluded
     # A link-obstacle pair keeps its fields.
     scene = aloa.Scene([aloa.Sphere(ur5.tip_position(ur5.q0) + 0.2, 0.05)])
     obstacle_pair = scene.distances(ur5, ur5.q0)[0]

@@ -11,7 +11,11 @@
 //!   joints, fixed joints folded in, mimic joints coupled to their master), between a chosen
 //!   base and tip link; see [`urdf`] for the rules;
 //! - [`Robot::pa10`]: the 8-joint PA10-with-tool of the paper (SPEC §3), embedded;
-//! - [`Robot::panda`]: the Franka Emika Panda, embedded as a second real robot.
+//! - [`Robot::panda`]: the Franka Emika Panda, embedded as a second real robot;
+//! - [`Robot::with_self_collision`] / [`Robot::self_collision`]: which pairs of its own link
+//!   shapes are checked against each other ([`SelfCollision`]: adjacent links, an [`Srdf`]'s
+//!   disabled pairs, and pairs touching at home, always or never in collision over seeded
+//!   samples left out); on by default for a robot using its URDF collision geometry.
 //!
 //! # Frames
 //! The world frame is the base link's frame moved by [`Robot::base_pose`] (identity unless
@@ -31,7 +35,7 @@ mod file;
 mod limits;
 mod link_geometry;
 pub mod mesh;
-mod self_collision;
+pub mod self_collision;
 mod srdf;
 pub mod urdf;
 

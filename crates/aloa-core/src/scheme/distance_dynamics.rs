@@ -34,6 +34,10 @@
 //!
 //! With the curvature term dropped and a static obstacle, `−nᵀ J_C ddq ≤ nᵀ J̇_C q̇` (`d̈ ≥ 0`)
 //! is exactly the paper's eq. 4/5 row.
+//!
+//! A self-collision pair has a second link of the robot in the obstacle's place
+//! ([`link_pair_distance_dynamics`]): `O` is held fixed on that link's body, so
+//! `v_O = J₂q̇`, `a_O = J₂q̈ + J̇₂q̇`, and the same formulas give `g = nᵀ(J₁ − J₂)`.
 
 use crate::distance::{ContactFeatures, Obstacle};
 use crate::kinematics::{point_bias_acceleration, point_jacobian, KinematicsData};

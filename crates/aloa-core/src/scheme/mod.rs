@@ -7,7 +7,7 @@
 //! |---|---|---|
 //! | [`tracking`] | eq. 6, the tip-tracking equality `J ddq = d` | [`tracking_rhs`], [`tracking_equality`] |
 //! | [`pose`] | eq. 6 extended to the orientation (`task = "pose"`): `J_ω ddq = d_ω` on the SO(3) log error | [`orientation_rhs`], [`orientation_equality`], [`Task`] |
-//! | [`obstacle`] | eq. 4/5, one inequality row per pair closer than `d_outer` | [`pair_cutoff`], [`point_motion`], [`relative_point_motion`], [`obstacle_row`], [`push_obstacle_rows`] |
+//! | [`obstacle`] | eq. 4/5, one inequality row per pair closer than `d_outer`; for a self-collision pair the two-body row `−nᵀ(J₁ − J₂) ddq ≤ nᵀ(J̇₁q̇ − J̇₂q̇)` | [`pair_cutoff`], [`point_motion`], [`relative_point_motion`], [`obstacle_row`], [`push_obstacle_rows`] |
 //! | [`bounds`] | eq. 13, joint limits folded into bounds on `ddq` (clamped: see there) | [`joint_bounds`] |
 //! | [`assemble`] | eq. 14–17: the whole QP for ALOA, for MAN, and the relaxed QP | [`assemble_aloa`], [`assemble_man`], [`assemble_relaxed`], [`SchemeData`] |
 //! | [`man`] | MAN's closed-form solution `ddq = J⁺ d` | [`minimum_norm_solution`] |
@@ -17,7 +17,7 @@
 //!
 //! | file | what | entry points |
 //! |---|---|---|
-//! | [`distance_dynamics`] | `ḋ` and `d̈ = g·ddq + bias` of a pair: curvature, sliding closest points, moving obstacles | [`distance_dynamics::distance_dynamics`] |
+//! | [`distance_dynamics`] | `ḋ` and `d̈ = g·ddq + bias` of a pair: curvature, sliding closest points, moving obstacles; two links of the robot | [`distance_dynamics::distance_dynamics`], [`distance_dynamics::link_pair_distance_dynamics`] |
 //! | [`braking`] | the discrete braking distance of a sampled double integrator and the edge of the admissible accelerations | [`braking::braking_distance`], [`braking::max_accel_to_stop_below`] |
 //! | [`barrier`] | the braking-aware barrier `h(e', v') ≥ (1 − γ dt) h(e, v)` as one bound `d̈ ≥ a*`; its guarantee | [`barrier::barrier_threshold`] |
 //! | [`barrier_rows`] | one row per pair that can bind within the bounds | [`barrier_rows::push_barrier_rows`] |
@@ -28,8 +28,10 @@
 //! A scheme knows the robot, the kinematics and the pairs; it knows no solver (it only fills
 //! a [`QpProblem`](crate::qp::QpProblem)) and no controller policy (what to do when the QP
 //! has no solution is the controller's). Another scheme adds its own row, bound and
-//! assembly files next to these and one arm to each `match` on [`Scheme`]; a second kind
-//! of row (e.g. between two links) reuses [`relative_point_motion`] and [`obstacle_row`].
+//! assembly files next to these and one arm to each `match` on [`Scheme`]. Rows between two
+//! links of the robot (self-collision pairs, [`Pair::other_link`](crate::distance::Pair::other_link))
+//! are the same rows with both points moving: [`relative_point_motion`] in eq. 4/5,
+//! [`distance_dynamics::link_pair_distance_dynamics`] in the barrier.
 
 pub mod assemble;
 pub mod barrier;
