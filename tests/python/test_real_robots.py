@@ -228,11 +228,17 @@ def test_the_readme_ur5_example_runs_as_described():
     assert ur5.joints_without_acceleration_limit() == []
     ball = aloa.Sphere(ur5.tip_position(ur5.q0) + np.array([-0.2, 0.12, 0.25]), 0.05)
     runs = {
-        scheme: aloa.simulate(
-            ur5, aloa.Scene([ball]), path="circle", scheme=scheme, dt=1e-2
+        (scheme, own): aloa.simulate(
+            ur5, aloa.Scene([ball]), path="circle", scheme=scheme, dt=1e-2, self_collision=own
         ).summary()
-        for scheme in ("man", "aloa")
+        for scheme, own in (("man", True), ("aloa", False), ("aloa", True))
     }
-    assert runs["man"]["min_distance"] < -0.02  # MAN drives a hull into the ball
-    assert 0.0 < runs["aloa"]["min_distance"] < 0.05  # ALOA stays clear, inside d_inner
-    assert runs["aloa"]["max_error"] < 1e-3 and runs["aloa"]["limits_respected"]
+    assert runs["man", True]["min_distance"] < -0.02  # MAN drives a hull into the ball
+    # ALOA without its self-collision rows stays clear, inside d_inner, on the circle.
+    bare = runs["aloa", False]
+    assert 0.0 < bare["min_distance"] < 0.05
+    assert bare["max_error"] < 1e-3 and bare["limits_respected"]
+    # With them (the default for collision="urdf") it stays clear and loses the circle.
+    own = runs["aloa", True]
+    assert 0.0 < own["min_distance"] < 0.05
+    assert own["max_error"] > 1e-2 and own["limits_respected"]

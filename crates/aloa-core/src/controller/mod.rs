@@ -85,7 +85,10 @@ impl Controller {
         Self::with_links(robot, scene, robot.link_geometry().clone(), settings)
     }
 
-    /// A controller checking the given link shapes against the scene.
+    /// A controller checking the given link shapes against the scene — and against each
+    /// other ([`Robot::self_collision`]) when they are the robot's own
+    /// [`link_geometry`](Robot::link_geometry) and
+    /// [`ControllerSettings::self_collision`] is on.
     ///
     /// # Errors
     /// Invalid settings, or link shapes that are invalid or fixed on a body the robot
@@ -104,9 +107,10 @@ impl Controller {
         links.check(robot.n_bodies())?;
         // The robot's self-collision pairs index its own link shapes: used when those are
         // the shapes checked.
-        let self_pairs = match settings.self_collision && links == *robot.link_geometry() {
-            true => robot.self_collision().pairs(),
-            false => &[],
+        let self_pairs = if settings.self_collision && links == *robot.link_geometry() {
+            robot.self_collision().pairs()
+        } else {
+            &[]
         };
         let distances = DistanceData::with_selection(links.len(), scene, settings.pairs)?
             .with_self_pairs(self_pairs)?;

@@ -54,7 +54,8 @@ pub struct StepInput<'a> {
     pub placed: &'a [LinkShape],
     /// The obstacles the pairs refer to (with their motion, which `cbf` reads).
     pub scene: &'a Scene,
-    /// The pairs that get a row (those below [`pair_cutoff`](super::pair_cutoff)).
+    /// The pairs that get a row (those below [`pair_cutoff`](super::pair_cutoff)),
+    /// self-collision pairs ([`Pair::other_link`]) among them.
     pub pairs: &'a [Pair],
     /// Number of obstacles in the scene (for the rows' keys).
     pub n_obstacles: usize,
