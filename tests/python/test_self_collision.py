@@ -170,6 +170,10 @@ def test_an_srdf_disables_its_pairs(erd, tmp_path):
     with pytest.raises(aloa.UrdfError):
         load(urdf, package_dirs=dirs, srdf="<robot><disable_collisions link1='x'/></robot>")
     assert not plain.without_self_collision().self_collision_pairs
+    with pytest.raises(ValueError, match="samples"):
+        plain.with_self_collision(samples=10**9)
+    with pytest.raises(ValueError, match="never_margin"):
+        plain.with_self_collision(never_margin=float("nan"))
     again = plain.without_self_collision().with_self_collision(srdf=text, samples=200, seed=3)
     assert (a, b) not in again.self_collision_pairs
 

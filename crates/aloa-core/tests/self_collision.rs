@@ -211,6 +211,15 @@ fn bad_options_and_bad_pairs_are_refused() {
             always_fraction: 0.0,
             ..SelfCollisionOptions::default()
         },
+        SelfCollisionOptions {
+            home_margin: -1.0,
+            ..SelfCollisionOptions::default()
+        },
+        // Too many samples would hang a load: refused at once.
+        SelfCollisionOptions {
+            samples: usize::MAX,
+            ..SelfCollisionOptions::default()
+        },
     ] {
         assert!(SelfCollision::generate(&robot, &geometry, None, &options).is_err());
     }

@@ -45,7 +45,9 @@ pub use file::{MAX_MESH_BYTES, MAX_URDF_BYTES};
 pub use limits::{JointLimits, LimitsUpdate};
 pub use link_geometry::LinkGeometry;
 use self_collision::SelfCollisionConfig;
-pub use self_collision::{SelfCollision, SelfCollisionOptions, SelfPairExclusion};
+pub use self_collision::{
+    SelfCollision, SelfCollisionOptions, SelfPairExclusion, MAX_SELF_COLLISION_SAMPLES,
+};
 pub use srdf::{DisabledPair, Srdf};
 pub use urdf::{UrdfOptions, ALOA_URDF_NAMESPACE};
 

@@ -59,12 +59,17 @@ use crate::kinematics::{forward_kinematics, KinematicsData};
 use crate::placement::update_placements;
 use nalgebra::DVector;
 
+/// Most configurations [`SelfCollisionOptions::samples`] may ask for (MoveIt's densest
+/// setting): about 13 s on the Panda (0.13 s per 1000), so that a typo cannot hang a load
+/// for hours.
+pub const MAX_SELF_COLLISION_SAMPLES: usize = 100_000;
+
 /// How the sampled rules 5 and 6 of the [module documentation](self) are applied.
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct SelfCollisionOptions {
     /// Configurations sampled within the position limits. Default 1000; 0 skips rules 5
-    /// and 6.
+    /// and 6; at most [`MAX_SELF_COLLISION_SAMPLES`].
     pub samples: usize,
     /// Seed of the splitmix64 generator that draws them. Default `0x5E1F_C011`.
     pub seed: u64,
@@ -91,11 +96,21 @@ impl Default for SelfCollisionOptions {
 }
 
 impl SelfCollisionOptions {
-    /// Checks the options: finite margins `≥ 0`, a fraction in `(0, 1]`.
+    /// Checks the options: finite margins `≥ 0`, a fraction in `(0, 1]`, at most
+    /// [`MAX_SELF_COLLISION_SAMPLES`] samples.
     ///
     /// # Errors
     /// [`AloaError::InvalidSetting`] naming the option.
     pub fn validate(&self) -> Result<(), AloaError> {
+        if self.samples > MAX_SELF_COLLISION_SAMPLES {
+            return Err(AloaError::InvalidSetting {
+                name: "samples",
+                reason: format!(
+                    "{} is more than {MAX_SELF_COLLISION_SAMPLES} configurations",
+                    self.samples
+                ),
+            });
+        }
         for (name, v) in [
             ("never_margin", self.never_margin),
             ("home_margin", self.home_margin),
