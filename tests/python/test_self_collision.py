@@ -190,6 +190,10 @@ def test_a_folding_ur5_keeps_its_links_apart_under_cbf_and_hits_itself_without(u
     on = aloa.simulate(ur5, aloa.Scene([]), path, dt=1e-2)
     off = aloa.simulate(ur5, aloa.Scene([]), path, dt=1e-2, self_collision=False)
     d_on, d_off = min_self_distance(ur5, on), min_self_distance(ur5, off)
+    # The run records it (the controller's own measure, the same numbers).
+    assert on.min_self_distance.shape == (len(on.t),)
+    assert on.summary()["min_self_distance"] == pytest.approx(d_on, abs=1e-12)
+    assert off.min_self_distance.size == 0 and off.summary()["min_self_distance"] == np.inf
     # Measured (one run): 4.3 mm with the rows (d_self + margin = 6 mm: the hulls' closest
     # points slide, and the barrier's d̈ neglects their rotation terms), -2.0 cm without.
     assert d_on >= 0.5 * d_self, d_on

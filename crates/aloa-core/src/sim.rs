@@ -90,6 +90,9 @@ pub struct Trajectory {
     /// task.
     pub orientation_error: Vec<f64>,
     pub min_distance: Vec<f64>,
+    /// The smallest distance between two links of the robot per step (m), when the
+    /// controller checks self-collision pairs; empty otherwise.
+    pub min_self_distance: Vec<f64>,
     pub status: Vec<StepStatus>,
     pub iterations: Vec<u32>,
     pub residual: Vec<f64>,
@@ -126,6 +129,9 @@ pub struct Summary {
     pub min_distance_time: f64,
     /// Distance at the last step (m).
     pub final_distance: f64,
+    /// Smallest distance between two links of the robot (m; `∞` without self-collision
+    /// pairs).
+    pub min_self_distance: f64,
     /// `[first, last]` times of each maximal run of steps closer than `d_inner`.
     pub collision_intervals: Vec<(f64, f64)>,
     pub q_violations: LimitViolations,
@@ -234,6 +240,8 @@ pub struct StepRecord<'a> {
     pub output: StepOutput,
     /// The step tracked the pose: its orientation error is recorded.
     pub pose: bool,
+    /// The controller checks self-collision pairs: their minimum distance is recorded.
+    pub self_pairs: bool,
     /// The scene as the step saw it; its poses are recorded when some obstacle moves.
     pub scene: &'a Scene,
     pub obstacles_move: bool,
@@ -391,6 +399,7 @@ impl<'a> Simulation<'a> {
             reference: reference.r.into(),
             output,
             pose: self.pose,
+            self_pairs: !self.controller.distances().self_pairs().is_empty(),
             scene: self.controller.scene(),
             obstacles_move: !self.moving.is_empty(),
         }))
@@ -456,6 +465,9 @@ impl Trajectory {
         if run.tracks_pose() {
             tr.orientation_error = try_with_capacity(run.rows(), "trajectory record")?;
         }
+        if !controller.distances().self_pairs().is_empty() {
+            tr.min_self_distance = try_with_capacity(run.rows(), "trajectory record")?;
+        }
         Ok(tr)
     }
 
@@ -500,6 +512,8 @@ impl Trajectory {
             // Sized by `for_run` when the run tracks the pose.
             orientation_error: Vec::new(),
             min_distance: try_with_capacity(rows, WHAT)?,
+            // Sized by `for_run` when the controller checks self-collision pairs.
+            min_self_distance: Vec::new(),
             status: try_with_capacity(rows, WHAT)?,
             iterations: try_with_capacity(rows, WHAT)?,
             residual: try_with_capacity(rows, WHAT)?,
@@ -524,6 +538,9 @@ impl Trajectory {
             self.orientation_error.push(out.orientation_error);
         }
         self.min_distance.push(out.min_distance);
+        if step.self_pairs {
+            self.min_self_distance.push(out.min_self_distance);
+        }
         self.status.push(out.status);
         self.iterations.push(out.iterations);
         self.residual.push(out.residual);
@@ -627,6 +644,11 @@ impl Trajectory {
             min_distance: min_d,
             min_distance_time: min_t,
             final_distance: self.min_distance.last().copied().unwrap_or(f64::INFINITY),
+            min_self_distance: self
+                .min_self_distance
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min),
             collision_intervals: intervals,
             q_violations: violations(&self.q, &limits.q_min, &limits.q_max),
             dq_violations: violations(&self.dq, &limits.dq_min, &limits.dq_max),

@@ -53,6 +53,7 @@ struct Arrays {
     reference: PyOnceLock<Py<PyArray2<f64>>>,
     error: PyOnceLock<Py<PyArray1<f64>>>,
     orientation_error: PyOnceLock<Py<PyArray1<f64>>>,
+    min_self_distance: PyOnceLock<Py<PyArray1<f64>>>,
     min_distance: PyOnceLock<Py<PyArray1<f64>>>,
     iterations: PyOnceLock<Py<PyArray1<u32>>>,
     residual: PyOnceLock<Py<PyArray1<f64>>>,
@@ -71,6 +72,7 @@ impl Default for Arrays {
             reference: PyOnceLock::new(),
             error: PyOnceLock::new(),
             orientation_error: PyOnceLock::new(),
+            min_self_distance: PyOnceLock::new(),
             min_distance: PyOnceLock::new(),
             iterations: PyOnceLock::new(),
             residual: PyOnceLock::new(),
@@ -263,6 +265,7 @@ fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict
     d.set_item("max_error", s.max_error)?;
     d.set_item("min_distance", s.min_distance)?;
     d.set_item("min_distance_time", s.min_distance_time)?;
+    d.set_item("min_self_distance", s.min_self_distance)?;
     d.set_item("final_distance", s.final_distance)?;
     d.set_item(
         "collision_intervals",
@@ -401,6 +404,7 @@ impl PyTrajectory {
             error: records(error, "error", n, 1, Finite::Required)?,
             orientation_error: Vec::new(),
             min_distance: records(min_distance, "min_distance", n, 1, Finite::AllowInf)?,
+            min_self_distance: Vec::new(),
             status: status
                 .iter()
                 .map(|s| step_status(s))
@@ -503,6 +507,17 @@ impl PyTrajectory {
     #[getter]
     fn min_distance<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         self.view(py, &self.arrays.min_distance, |r| &r.min_distance, 0)
+    }
+    /// Minimum distance between two links of the robot (m), `(N,)`, when the controller
+    /// checks self-collision pairs; empty otherwise.
+    #[getter]
+    fn min_self_distance<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        self.view(
+            py,
+            &self.arrays.min_self_distance,
+            |r| &r.min_self_distance,
+            0,
+        )
     }
     /// Solver iterations per step, `(N,)` (uint32).
     #[getter]

@@ -691,6 +691,10 @@ class Trajectory:
     @property
     def min_distance(self) -> _F: ...
     @property
+    def min_self_distance(self) -> _F:
+        """Smallest distance between two links per step (m), when the controller checks
+        self-collision pairs; empty otherwise."""
+    @property
     def iterations(self) -> _U: ...
     @property
     def residual(self) -> _F: ...
@@ -709,9 +713,10 @@ class Trajectory:
     @property
     def settings(self) -> dict[str, Any]: ...
     def summary(self, d_inner: float | None = None) -> dict[str, Any]:
-        """max_error, min_distance(_time), final_distance, collision_intervals,
-        limits_respected, q/dq/ddq_violations, max_dq_jump, iterations_median/p99/max,
-        max_iterations, status_counts, failed_steps, non_finite_steps, wall_time_s, steps.
+        """max_error, min_distance(_time), final_distance, min_self_distance,
+        collision_intervals, limits_respected, q/dq/ddq_violations, max_dq_jump,
+        iterations_median/p99/max, max_iterations, status_counts, failed_steps,
+        non_finite_steps, wall_time_s, steps.
 
         A NaN anywhere in the record makes the maxima it enters NaN and limits_respected
         False; non_finite_steps counts the steps that recorded one."""
