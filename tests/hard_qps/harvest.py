@@ -18,8 +18,9 @@ neither runs it. Three files:
   infeasible by construction: unbounded and half-bounded variables, nearly parallel
   rows, badly scaled rows, weakly active constraints, singular positive semidefinite Q,
   solutions of large magnitude, a rank-deficient J, and infeasible ones.
-- `regression.qps`: QPs that once failed, e.g. `iiwa14_relaxed_qp.npz` (a KUKA iiwa14's
-  relaxed QP, keys `Q p J d A b lower upper`).
+- `regression.qps`: QPs that once failed, stored as `.npz` beside it (keys
+  `Q p J d A b lower upper`, the arguments of `aloa.solve_qp`): a KUKA iiwa14's relaxed QP
+  and three relaxed QPs of a Panda at a degenerate vertex (`REGRESSION`).
 
 Every member's `expect` is Clarabel's status (through `aloa.solve_qp(solver="clarabel")`,
 the crate's oracle) when written; QPs Clarabel does not settle are left out. The format is
@@ -372,11 +373,26 @@ def synthetic() -> list[str]:
     return blocks
 
 
+# (member name, file under assets/hard_qps/): the iiwa14's relaxed QP, and three relaxed QPs
+# of a Panda campaign run (`aloa campaign --robot panda --dt 0.001 --scenes 500 --seed 0`,
+# scene 408, circle, steps 6324-6326): a degenerate vertex, six rows through one point
+# pinning three joints, in nearly opposite pairs, with three free slacks.
+REGRESSION = [
+    ("iiwa14_relaxed", "iiwa14_relaxed_qp.npz"),
+    ("panda_scene408_relaxed_6324", "panda_scene408_relaxed_6324.npz"),
+    ("panda_scene408_relaxed_6325", "panda_scene408_relaxed_6325.npz"),
+    ("panda_scene408_relaxed_6326", "panda_scene408_relaxed_6326.npz"),
+]
+
+
 def regression() -> list[str]:
-    z = np.load(OUT / "iiwa14_relaxed_qp.npz")
-    qp = {k: z[k] for k in ("Q", "p", "J", "d", "A", "b", "lower", "upper")}
-    status = aloa.solve_qp(**qp, solver="clarabel").status
-    return [block("iiwa14_relaxed", "regression", status, qp, digits=None)]
+    blocks = []
+    for name, file in REGRESSION:
+        z = np.load(OUT / file)
+        qp = {k: z[k] for k in ("Q", "p", "J", "d", "A", "b", "lower", "upper")}
+        status = aloa.solve_qp(**qp, solver="clarabel").status
+        blocks.append(block(name, "regression", status, qp, digits=None))
+    return blocks
 
 
 # --- the text format ------------------------------------------------------------------

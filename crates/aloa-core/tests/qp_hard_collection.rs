@@ -26,7 +26,7 @@ use aloa_core::{
     PcSolver, QpProblem, QpStatus, Robot, Scheme,
 };
 use common::qp_collection::{load_collection, HardQp};
-use common::{max_abs_diff, primal_violation, reference_polish};
+use common::{exact_kkt, max_abs_diff, primal_violation, reference_polish};
 use std::collections::BTreeMap;
 
 /// Agreement required with the reference `x`, relative to `max(1, |x|∞)`.
@@ -52,6 +52,11 @@ enum Source {
     /// which its multipliers diverge): the KKT point verified by `reference_polish`,
     /// seeded from the solver's tight constraints, which Clarabel's point must not beat.
     Verified,
+    /// Clarabel's `x` is not a KKT point to `f64` precision and does not polish (a
+    /// degenerate vertex with multipliers ~10¹¹): the optimum on the solver's active set
+    /// in exact rational arithmetic, verified exactly (`common::exact_kkt`), near
+    /// Clarabel's point to its accuracy.
+    Exact,
 }
 
 fn objective(p: &QpProblem, x: &[f64]) -> f64 {
@@ -60,8 +65,9 @@ fn objective(p: &QpProblem, x: &[f64]) -> f64 {
 
 /// Clarabel's status on `h` (must be what the file recorded) and, when it solves, the
 /// reference `x` and its source (`x_solver` only seeds the last resort, see [`Source`]).
-fn reference(h: &HardQp, x_solver: &[f64]) -> (QpStatus, Option<(Vec<f64>, Source)>) {
+fn reference(h: &HardQp, pc: &PcSolver) -> (QpStatus, Option<(Vec<f64>, Source)>) {
     let p = &h.problem;
+    let x_solver = pc.x();
     let mut oracle = ClarabelOracle::for_problem(p);
     let info = oracle.solve(p);
     assert_eq!(
@@ -84,6 +90,22 @@ fn reference(h: &HardQp, x_solver: &[f64]) -> (QpStatus, Option<(Vec<f64>, Sourc
             let clarabel_infeasible = primal_violation(p, oracle.x()) > 1e-6;
             if clarabel_infeasible || fc > fx + 1e-6 * fx.abs().max(1.0) {
                 return (info.status, Some((x, Source::Verified)));
+            }
+        }
+    }
+    // Where the solver's answer and Clarabel's differ: the exact optimum on the solver's
+    // active set, if it verifies (exactly), and Clarabel's point is near it to Clarabel's
+    // own accuracy (1e-3 relative, as for the polish).
+    let scale = inf_norm(oracle.x()).max(1.0);
+    if max_abs_diff(x_solver, oracle.x()) > X_TOL * scale {
+        let rows: Vec<usize> = (0..p.n_ineq).filter(|&j| pc.nu()[j] > 0.0).collect();
+        let at = |bound: &[f64]| -> Vec<usize> {
+            (0..p.n()).filter(|&i| x_solver[i] == bound[i]).collect()
+        };
+        let (lower, upper) = (at(p.lower.as_slice()), at(p.upper.as_slice()));
+        if let Some(x) = exact_kkt::optimum_on(p, &rows, &lower, &upper) {
+            if max_abs_diff(&x, oracle.x()) <= 1e-3 * scale {
+                return (info.status, Some((x, Source::Exact)));
             }
         }
     }
@@ -198,7 +220,7 @@ fn every_member_is_solved_or_certified_as_clarabel_says_cold() {
     for h in &all {
         let mut pc = PcSolver::for_problem(&h.problem, PcSettings::default()).unwrap();
         let info = pc.solve(&h.problem);
-        let (status, reference) = reference(h, pc.x());
+        let (status, reference) = reference(h, &pc);
         if let Some((_, source)) = &reference {
             *sources.entry(*source).or_default() += 1;
         }
@@ -286,7 +308,7 @@ fn recorded_runs_replayed_warm_agree_with_clarabel() {
         while i < all.len() && all[i].sequence.as_ref().is_some_and(|(r, _)| r == run) {
             let h = &all[i];
             let info = pc.solve(&h.problem);
-            let (_, reference) = reference(h, pc.x());
+            let (_, reference) = reference(h, &pc);
             let x_ref = reference.map(|(x, _)| x);
             if let Err(e) = check(h, &pc, info.status, x_ref.as_deref()) {
                 failures.push(format!("{} (warm): {e} ({info:?})", h.name));
@@ -308,7 +330,7 @@ fn the_iiwa14_relaxed_qp_is_solved_in_dozens_of_units_of_work() {
         .expect("the regression case");
     let mut pc = PcSolver::for_problem(&h.problem, PcSettings::default()).unwrap();
     let info = pc.solve(&h.problem);
-    let (status, reference) = reference(h, pc.x());
+    let (status, reference) = reference(h, &pc);
     assert_eq!(status, QpStatus::Solved);
     let (x_ref, _) = reference.unwrap();
     // Before: max_iterations after 101 296 iterations, residual 5.1.
@@ -317,6 +339,44 @@ fn the_iiwa14_relaxed_qp_is_solved_in_dozens_of_units_of_work() {
     assert!(inf_norm(&x_ref) > 1e4, "the case's |x| is ~1.8e4");
     let gap = max_abs_diff(pc.x(), &x_ref) / inf_norm(&x_ref);
     assert!(gap <= X_TOL, "gap {gap:e}");
+}
+
+/// Three relaxed QPs of a Panda campaign run (scene 408, circle, dt = 1 ms), consecutive
+/// steps: a degenerate vertex (six rows through one point pin three joints, nearly opposite
+/// in pairs; a fourth joint pinned by a coefficient of 8e-5; three free slacks), with
+/// multipliers ~10¹¹. Before: `max_iterations` after 10⁵ units of work (the exact engine's
+/// optimum failed the stopping test on the rounding its multipliers carry). Cold and warm,
+/// each is solved in a few dozen units, at the exact optimum (rational arithmetic), where
+/// Clarabel is 3e-5 off (relative).
+#[test]
+fn degenerate_vertex_regressions_are_solved_at_the_exact_optimum_cold_and_warm() {
+    let all = load_collection();
+    let members: Vec<&HardQp> = all
+        .iter()
+        .filter(|h| h.name.starts_with("panda_scene408_relaxed_"))
+        .collect();
+    assert_eq!(members.len(), 3);
+    let mut warm = PcSolver::for_problem(&members[0].problem, PcSettings::default()).unwrap();
+    for h in members {
+        let mut cold = PcSolver::for_problem(&h.problem, PcSettings::default()).unwrap();
+        for (pc, how) in [(&mut cold, "cold"), (&mut warm, "warm")] {
+            let info = pc.solve(&h.problem);
+            assert_eq!(info.status, QpStatus::Solved, "{} {how}: {info:?}", h.name);
+            assert!(
+                info.iterations <= 30,
+                "{} {how}: {info:?} {:?}",
+                h.name,
+                pc.last_stats()
+            );
+            let (status, reference) = reference(h, pc);
+            assert_eq!(status, QpStatus::Solved);
+            let (x_ref, source) = reference.unwrap();
+            assert_eq!(source, Source::Exact, "{} {how}", h.name);
+            let gap = max_abs_diff(pc.x(), &x_ref) / inf_norm(&x_ref).max(1.0);
+            assert!(gap <= X_TOL, "{} {how}: gap {gap:e}", h.name);
+            assert!(inf_norm(&x_ref) > 100.0, "the slacks are ~170");
+        }
+    }
 }
 
 /// The first-level QPs of a `cbf` controller along `name`'s path from `(q0, dq0)`, at
@@ -378,7 +438,7 @@ fn cbf_step_sequences_warm_agree_with_clarabel() {
         let mut pc = PcSolver::for_problem(&run[0].problem, PcSettings::default()).unwrap();
         for h in run {
             let info = pc.solve(&h.problem);
-            let (status, reference) = reference(h, pc.x());
+            let (status, reference) = reference(h, &pc);
             *counts.entry(status.as_str()).or_default() += 1;
             if info.iterations > ANY_WORK {
                 failures.push(format!("{}: {} units of work", h.name, info.iterations));

@@ -64,8 +64,14 @@
 //! outcome is used only if it passes a check independent of the engine:
 //!
 //! - an optimum becomes `y = [x; mu; nu]` (its multipliers, signs of SPEC §2) and must pass
-//!   the stopping test; if rounding leaves it just above, one KKT solve with refinement on
-//!   the engine's active set (step 3) must pass instead;
+//!   the stopping test; if rounding leaves it just above, its multipliers refitted at its
+//!   `x` (a least-squares fit of stationarity weighted by the test's own rounding allowance
+//!   per component, by Householder QR; at most two fits) must pass, or else one KKT solve
+//!   with refinement on the engine's active set (step 3). The refit is for degenerate
+//!   vertices — more active rows than the dimensions they pin, nearly opposite pairs among
+//!   them — where the multipliers reach ~10¹¹: the engine's orthogonal updates keep its `x`
+//!   accurate, but its multipliers of the well-scaled constraints carry rounding of the
+//!   huge ones, and any solve of the KKT system there is beyond `f64`;
 //! - a violated constraint whose normal is a non-positive combination of the active ones
 //!   gives Farkas multipliers, which must pass the certificate test below before the solve
 //!   reports `Infeasible`. At a vertex a violation at rounding level can look like one;
