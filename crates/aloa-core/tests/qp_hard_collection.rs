@@ -456,3 +456,123 @@ fn cbf_step_sequences_warm_agree_with_clarabel() {
     );
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// A seeded relaxed QP at a degenerate vertex, of the kind of the Panda regressions:
+/// `nj` joints and three free slacks (`J = [J_q, -w·I]`, `Q = I`), `pin` joints pinned at 0
+/// by more rows than `pin` through the origin — nearly opposite pairs among them (the
+/// second normal `-(a + δ·r)`, `δ` down to 1e-4), a row with a coefficient down to 1e-5 on
+/// one more joint — right-hand sides 0 or a rounding-level `b ≥ 0` (the origin stays
+/// feasible), joint bounds, and tracking equalities that push the pinned joints away.
+#[allow(non_snake_case)]
+fn degenerate_vertex_case(rng: &mut common::Rng, index: usize) -> HardQp {
+    use nalgebra::{DMatrix, DVector};
+    let nj = rng.int(4, 8);
+    let n = nj + 3;
+    let pin = rng.int(2, 4).min(nj - 1);
+    let w = 10f64.powf(rng.uniform(-3.0, -1.0));
+    let mut J = DMatrix::zeros(3, n);
+    for i in 0..3 {
+        for j in 0..nj {
+            J[(i, j)] = rng.uniform(-0.4, 0.4);
+        }
+        J[(i, nj + i)] = -w;
+    }
+    let d = DVector::from_fn(3, |_, _| rng.uniform(-1.0, 1.0));
+    let mut rows: Vec<Vec<f64>> = Vec::new();
+    let random_normal = |rng: &mut common::Rng, width: usize| -> Vec<f64> {
+        let mut a = vec![0.0; n];
+        for v in a.iter_mut().take(width) {
+            *v = rng.uniform(-0.3, 0.3);
+        }
+        a
+    };
+    // Enough rows through the origin to pin the first `pin` joints, then nearly
+    // opposite partners of some of them.
+    for _ in 0..pin + rng.int(0, 2) {
+        rows.push(random_normal(rng, pin));
+    }
+    for t in 0..rng.int(1, pin + 1) {
+        let delta = 10f64.powf(rng.uniform(-4.0, -1.5));
+        let base = rows[t % rows.len()].clone();
+        let mut a = vec![0.0; n];
+        for j in 0..pin {
+            a[j] = -(base[j] + delta * rng.uniform(-1.0, 1.0) * base[j].abs().max(0.01));
+        }
+        rows.push(a);
+    }
+    if rng.chance(0.6) {
+        // One more joint held by a tiny coefficient (8e-5 in the Panda case).
+        let mut a = random_normal(rng, pin);
+        a[pin] = -10f64.powf(rng.uniform(-5.0, -3.0));
+        rows.push(a);
+    }
+    let k = rows.len();
+    let A = DMatrix::from_fn(k, n, |i, j| rows[i][j]);
+    let b = DVector::from_fn(k, |_, _| {
+        if rng.chance(0.5) {
+            0.0
+        } else {
+            rng.uniform(0.0, 1e-11)
+        }
+    });
+    let limit = |rng: &mut common::Rng| rng.uniform(5.0, 20.0);
+    let lower = DVector::from_fn(n, |i, _| {
+        if i < nj {
+            -limit(rng)
+        } else {
+            f64::NEG_INFINITY
+        }
+    });
+    let upper = DVector::from_fn(n, |i, _| if i < nj { limit(rng) } else { f64::INFINITY });
+    let Q = DMatrix::identity(n, n);
+    let p = DVector::zeros(n);
+    let problem = QpProblem::from_dense(&Q, &p, &J, &d, &A, &b, &lower, &upper).unwrap();
+    let expect = ClarabelOracle::for_problem(&problem).solve(&problem).status;
+    HardQp {
+        name: format!("degenerate vertex {index}"),
+        family: "degenerate_vertex".into(),
+        expect: expect.as_str().into(),
+        sequence: None,
+        problem,
+    }
+}
+
+/// Seeded degenerate vertices (see [`degenerate_vertex_case`]): wherever Clarabel solves,
+/// the solver solves, cold, within the collection's work bound, at the reference optimum
+/// (Clarabel polished, or the exact optimum of `common::exact_kkt`); where Clarabel reports
+/// infeasibility, a checked certificate. Without the engine's multiplier refit (see
+/// `qp/pc/mod.rs`, the exact engine) two of the 120 ended `MaxIterations` after 10⁵ units
+/// of work; with it the most any takes is ~20.
+#[test]
+fn seeded_degenerate_vertices_agree_with_clarabel() {
+    let mut rng = common::Rng::new(0x5eed_13de);
+    let mut failures = Vec::new();
+    let mut tally = BTreeMap::<String, usize>::new();
+    let mut worst_work = 0;
+    for index in 0..120 {
+        let h = degenerate_vertex_case(&mut rng, index);
+        let mut pc = PcSolver::for_problem(&h.problem, PcSettings::default()).unwrap();
+        let info = pc.solve(&h.problem);
+        worst_work = worst_work.max(info.iterations);
+        let (status, reference) = reference(&h, &pc);
+        let source = reference.as_ref().map(|(_, s)| *s);
+        *tally.entry(format!("{status:?} {source:?}")).or_default() += 1;
+        let x_ref = reference.map(|(x, _)| x);
+        if let Err(e) = check(&h, &pc, info.status, x_ref.as_deref()) {
+            failures.push(format!("{}: {e} ({info:?} {:?})", h.name, pc.last_stats()));
+        } else if info.iterations > ANY_WORK {
+            failures.push(format!("{}: {} units of work", h.name, info.iterations));
+        }
+    }
+    eprintln!("by verdict and reference: {tally:?}; most work: {worst_work}");
+    let solved: usize = tally
+        .iter()
+        .filter(|(key, _)| key.starts_with("Solved"))
+        .map(|(_, n)| n)
+        .sum();
+    assert!(
+        solved >= 80,
+        "only {solved} of 120 solved by Clarabel: {tally:?}"
+    );
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}

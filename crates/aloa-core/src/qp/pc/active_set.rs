@@ -381,7 +381,11 @@ impl KktSolve {
     ) -> bool {
         let Dims { n, m, k, .. } = dims;
         let mut nf = 0;
-        for (i, _) in bound[..n].iter().enumerate().filter(|(_, &b)| b == Bound::Free) {
+        for (i, _) in bound[..n]
+            .iter()
+            .enumerate()
+            .filter(|(_, &b)| b == Bound::Free)
+        {
             self.free_idx[nf] = i;
             nf += 1;
         }
