@@ -375,13 +375,15 @@ def synthetic() -> list[str]:
 
 # (member name, file under assets/hard_qps/): the iiwa14's relaxed QP, and three relaxed QPs
 # of a Panda campaign run (`aloa campaign --robot panda --dt 0.001 --scenes 500 --seed 0`,
-# scene 408, circle, steps 6324-6326): a degenerate vertex, six rows through one point
+# scene 408, circle, steps 6324-6326, and 7714 of the same run once those were solved): a
+# degenerate vertex, six rows through one point
 # pinning three joints, in nearly opposite pairs, with three free slacks.
 REGRESSION = [
     ("iiwa14_relaxed", "iiwa14_relaxed_qp.npz"),
     ("panda_scene408_relaxed_6324", "panda_scene408_relaxed_6324.npz"),
     ("panda_scene408_relaxed_6325", "panda_scene408_relaxed_6325.npz"),
     ("panda_scene408_relaxed_6326", "panda_scene408_relaxed_6326.npz"),
+    ("panda_scene408_relaxed_7714", "panda_scene408_relaxed_7714.npz"),
 ]
 
 

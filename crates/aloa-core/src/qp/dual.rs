@@ -605,10 +605,14 @@ impl DualActiveSet {
                 // Partial step: the first active inequality whose multiplier hits zero.
                 let mut t1 = f64::INFINITY;
                 let mut drop = None;
+                // An r_j at rounding level of the largest is no dependence: at a degenerate
+                // vertex (nearly opposite rows) it gave a partial step of 1e23.
+                let r_floor =
+                    1e3 * f64::EPSILON * self.r[..iq].iter().fold(0.0f64, |a, v| a.max(v.abs()));
                 // The active equalities come first, and there are fewer than m of them when
                 // some are implied (a rank-deficient J) or left out (a projection).
                 for j in self.iq_eq..iq {
-                    if self.r[j] > 0.0 {
+                    if self.r[j] > r_floor {
                         let t = self.u[j] / self.r[j];
                         if t < t1 {
                             t1 = t;
