@@ -186,7 +186,8 @@ def test_a_folding_ur5_keeps_its_links_apart_under_cbf_and_hits_itself_without(u
     # The tip pulled in towards the base column and down: the forearm folds onto the base.
     tip = ur5.tip_position(ur5.q0)
     path = aloa.Path.line([-0.9 * tip[0], -0.9 * tip[1], -0.35], 3.0)
-    d_self = {s["name"]: s["default"] for s in aloa.SETTINGS}["d_self"]
+    defaults = {s["name"]: s["default"] for s in aloa.SETTINGS}
+    keep = defaults["d_self"] + defaults["barrier_margin"]
     on = aloa.simulate(ur5, aloa.Scene([]), path, dt=1e-2)
     off = aloa.simulate(ur5, aloa.Scene([]), path, dt=1e-2, self_collision=False)
     d_on, d_off = min_self_distance(ur5, on), min_self_distance(ur5, off)
@@ -194,9 +195,12 @@ def test_a_folding_ur5_keeps_its_links_apart_under_cbf_and_hits_itself_without(u
     assert on.min_self_distance.shape == (len(on.t),)
     assert on.summary()["min_self_distance"] == pytest.approx(d_on, abs=1e-12)
     assert off.min_self_distance.size == 0 and off.summary()["min_self_distance"] == np.inf
-    # Measured (one run): 4.3 mm with the rows (d_self + margin = 6 mm: the hulls' closest
-    # points slide, and the barrier's d̈ neglects their rotation terms), -2.0 cm without.
-    assert d_on >= 0.5 * d_self, d_on
+    # Measured (one run): 6.15 mm with the rows (d_self + margin = 6 mm), -2.0 cm without.
+    # The run keeps 0.15 mm more than `keep`; the 0.1 mm of tolerance is for what the
+    # barrier's d̈ cannot see, the jump where the closest points change hull feature (the
+    # distance is only C¹ there). Before the hull pairs' sliding turned with the right link
+    # this run kept 4.3 mm, 1.7 mm short.
+    assert d_on >= keep - 1e-4, d_on
     assert d_off < 0.0, d_off
     # Without the rows the path is tracked through the base; with them, given up.
     assert off.error.max() < 5e-3

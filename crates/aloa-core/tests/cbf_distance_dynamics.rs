@@ -1,15 +1,18 @@
 //! `ḋ` and `d̈ = g·ddq + bias` of every link–obstacle pair against finite differences of the
 //! distance itself along random motions `q(t) = q + q̇t + ½q̈t²`, with obstacles of every
 //! shape that move and turn (`v_O`, `a_O`, `ω_O`, `α_O`): the curvature term and the sliding
-//! of closest points along edges and faces included.
+//! of closest points along edges and faces included; for capsule links (the PA10, the
+//! Panda) and for box and hull links (assets/shapes.urdf), whose closest vertex, edge or face
+//! turns with the link.
 
 mod common;
 
 use aloa_core::distance::{contact_features, LinkShape, Obstacle, ObstacleMotion, Scene};
 use aloa_core::kinematics::forward_kinematics;
 use aloa_core::placement::placed;
+use aloa_core::robot::MeshShape;
 use aloa_core::scheme::distance_dynamics::distance_dynamics;
-use aloa_core::{KinematicsData, LinkGeometry, Robot};
+use aloa_core::{KinematicsData, LinkGeometry, Robot, UrdfOptions};
 use common::Rng;
 use nalgebra::{DVector, Isometry3, Matrix3xX, Point3, Translation3, UnitQuaternion, Vector3};
 
@@ -91,7 +94,27 @@ fn feature_label(link: &LinkShape, o: &Obstacle) -> (bool, usize, i64) {
     } else {
         0
     };
-    (f.link_tangent.is_some(), f.obstacle_tangent_count, key)
+    // A box or hull link: which of its features (a face, an edge's direction, a vertex).
+    let link_key = if f.link_face {
+        1
+    } else if let (Some(t), true) = (f.link_tangent, link.as_polytope().is_some()) {
+        let t = if t.x + t.y * 1e-3 + t.z * 1e-6 < 0.0 {
+            -t
+        } else {
+            t
+        };
+        2 + ((t.x * 10.0).round() * 1e4 + (t.y * 10.0).round() * 1e2 + (t.z * 10.0).round()) as i64
+            * 8
+    } else if link.as_polytope().is_some() {
+        3 + (f.link_core.coords.norm() * 20.0).round() as i64 * 8
+    } else {
+        0
+    };
+    (
+        f.link_tangent.is_some(),
+        f.obstacle_tangent_count,
+        key * 1_000_000_007 + link_key,
+    )
 }
 
 #[test]
@@ -105,14 +128,81 @@ fn distance_rates_match_finite_differences_along_random_motions() {
         (Robot::pa10(), 0.04),
         (Robot::panda(), 0.03),
     ] {
-        let n = robot.dof();
         let links = LinkGeometry::segments(&robot)
             .with_radii(&vec![radius; LinkGeometry::segments(&robot).len()])
             .unwrap();
-        let mut kin = KinematicsData::new(&robot);
+        check_rates(
+            &robot,
+            &links,
+            150,
+            &mut rng,
+            &mut checked,
+            &mut box_features,
+        );
+    }
+    // Every shape, with the link's closest point at an end and sliding along the axis, and
+    // the box's vertices, edges and faces, were exercised.
+    for (oi, c) in checked.iter().enumerate() {
+        assert!(
+            c[0] >= 20 && c[1] >= 20,
+            "obstacle {oi}: only {c:?} samples"
+        );
+    }
+    assert!(
+        box_features.iter().all(|&c| c >= 10),
+        "box features {box_features:?}"
+    );
+}
+
+/// The same along random motions of an arm of box and hull links (assets/shapes.urdf): the
+/// link's closest point on a vertex, an edge or a face of it, turning with the link.
+#[test]
+fn distance_rates_of_polytope_links_match_finite_differences() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/shapes.urdf");
+    let options = UrdfOptions {
+        meshes: MeshShape::Hull,
+        ..UrdfOptions::default()
+    };
+    let robot = Robot::from_urdf_file_with(path, &options).unwrap();
+    let links = LinkGeometry::from_collision(&robot).unwrap();
+    let mut rng = Rng::new(12);
+    let mut checked = [[0usize; 2]; 6];
+    let mut box_features = [0usize; 3];
+    let (faces, edges) = check_rates(
+        &robot,
+        &links,
+        60,
+        &mut rng,
+        &mut checked,
+        &mut box_features,
+    );
+    let total: usize = checked.iter().flatten().sum();
+    assert!(total >= 200, "only {total} samples");
+    assert!(
+        faces >= 20 && edges >= 5,
+        "polytope faces {faces}, edges {edges}"
+    );
+}
+
+/// Checks `ḋ` and `d̈` of every pair of `links` (placed along `states` random motions of
+/// `robot`) with a random scene of every shape; counts the samples into `checked` (per
+/// obstacle, link sliding?) and `box_features` (the box obstacle's tangent count), and
+/// returns how many had a box or hull link's closest point on a face and on an edge.
+fn check_rates(
+    robot: &Robot,
+    links: &LinkGeometry,
+    states: usize,
+    rng: &mut Rng,
+    checked: &mut [[usize; 2]; 6],
+    box_features: &mut [usize; 3],
+) -> (usize, usize) {
+    let (mut faces, mut edges) = (0, 0);
+    {
+        let n = robot.dof();
+        let mut kin = KinematicsData::new(robot);
         let mut jac = Matrix3xX::zeros(n);
         let mut grad = vec![0.0; n];
-        for _ in 0..150 {
+        for _ in 0..states {
             let lim = robot.limits();
             let q0: Vec<f64> = (0..n)
                 .map(|i| {
@@ -130,16 +220,16 @@ fn distance_rates_match_finite_differences_along_random_motions() {
                 (DVector::from_vec(q), DVector::from_vec(dq))
             };
             let (q, dq) = state(0.0);
-            forward_kinematics(&robot, &mut kin, q.as_view(), dq.as_view());
-            let caps0 = capsules(&kin, &links);
-            let centre = caps0[caps0.len() / 2].as_capsule().unwrap().b;
-            let (scene, poses) = random_scene(&mut rng, &centre);
+            forward_kinematics(robot, &mut kin, q.as_view(), dq.as_view());
+            let caps0 = capsules(&kin, links);
+            let centre = caps0[caps0.len() / 2].aabb().center();
+            let (scene, poses) = random_scene(rng, &centre);
             // Distance of pair (link, obstacle) at time t, and its feature label.
-            let mut kin_t = KinematicsData::new(&robot);
+            let mut kin_t = KinematicsData::new(robot);
             let mut at = |t: f64, li: usize, oi: usize| {
                 let (q, dq) = state(t);
-                forward_kinematics(&robot, &mut kin_t, q.as_view(), dq.as_view());
-                let caps = capsules(&kin_t, &links);
+                forward_kinematics(robot, &mut kin_t, q.as_view(), dq.as_view());
+                let caps = capsules(&kin_t, links);
                 let mut o = scene.obstacles()[oi].clone();
                 let mut tmp = Scene::new(vec![o.clone()]);
                 tmp.set_pose(0, pose_at(&poses[oi], o.motion(), t)).unwrap();
@@ -162,8 +252,7 @@ fn distance_rates_match_finite_differences_along_random_motions() {
                     );
                     let body = links.bodies()[li];
                     let rate = distance_dynamics(
-                        &robot, &kin, body, &f, &p.normal, p.distance, obstacle, &mut jac,
-                        &mut grad,
+                        robot, &kin, body, &f, &p.normal, p.distance, obstacle, &mut jac, &mut grad,
                     );
                     let h = 2e-4;
                     let samples: Vec<_> = [-2.0, -1.0, 0.0, 1.0, 2.0]
@@ -196,22 +285,15 @@ fn distance_rates_match_finite_differences_along_random_motions() {
                     if oi == 5 {
                         box_features[f.obstacle_tangent_count] += 1;
                     }
+                    if cap.as_polytope().is_some() {
+                        faces += usize::from(f.link_face);
+                        edges += usize::from(f.link_tangent.is_some());
+                    }
                 }
             }
         }
     }
-    // Every shape, with the link's closest point at an end and sliding along the axis, and
-    // the box's vertices, edges and faces, were exercised.
-    for (oi, c) in checked.iter().enumerate() {
-        assert!(
-            c[0] >= 20 && c[1] >= 20,
-            "obstacle {oi}: only {c:?} samples"
-        );
-    }
-    assert!(
-        box_features.iter().all(|&c| c >= 10),
-        "box features {box_features:?}"
-    );
+    (faces, edges)
 }
 
 #[test]

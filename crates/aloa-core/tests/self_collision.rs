@@ -3,8 +3,10 @@
 //! * Pair generation: adjacent links and links on one body are never paired, an SRDF's
 //!   `<disable_collisions>` removes its pairs, the same seed gives the same pairs, and the
 //!   sampled rules match a brute-force replay of the documented sampling.
-//! * The two-body row: along random motions of a capsule arm, the distance of each self pair
-//!   (measured by `contact_link_link` on the placed shapes) has first and second time
+//! * The two-body row: along random motions of a capsule arm and of an arm of boxes and
+//!   hulls (assets/shapes.urdf: vertex, edge and face contacts, both links turning), the
+//!   distance of each self pair (measured by `contact_link_link` on the placed shapes) has
+//!   first and second time
 //!   derivatives (central differences) equal to `nᵀ(J₁ − J₂) q̇` and
 //!   `nᵀ(J₁ − J₂) q̈ + bias` of `link_pair_distance_dynamics`; eq. 4/5's two-body row is
 //!   `−nᵀ(J₁ − J₂)` with `nᵀ(J̇₁q̇ − J̇₂q̇)`, checked against the acceleration of the two
@@ -244,7 +246,21 @@ fn follow(
 
 #[test]
 fn two_body_rows_match_finite_differences() {
-    let robot = capsule_arm();
+    two_body_rows_match_finite_differences_on(&capsule_arm(), 1e-4, 20);
+}
+
+/// The same check on an arm of boxes and hulls (and a capsule): a closest point on a face,
+/// an edge or a vertex of either link, both links turning.
+#[test]
+fn two_body_rows_of_polytope_links_match_finite_differences() {
+    let robot = shapes_arm();
+    let links = LinkGeometry::from_collision(&robot).unwrap();
+    let robot = robot.with_link_geometry(links).unwrap();
+    two_body_rows_match_finite_differences_on(&robot, 1e-3, 10);
+}
+
+fn two_body_rows_match_finite_differences_on(robot: &Robot, h: f64, min_checked: usize) {
+    let robot = robot.clone();
     let geometry = robot.link_geometry().clone();
     let n = robot.dof();
     let bodies = geometry.bodies();
@@ -260,7 +276,6 @@ fn two_body_rows_match_finite_differences() {
     let (mut jac, mut scratch) = (Matrix3xX::zeros(n), Matrix3xX::zeros(n));
     let mut grad = vec![0.0; n];
     let mut row = vec![0.0; n];
-    let h = 1e-4;
     let mut checked = 0;
     for _ in 0..6 {
         let lim = robot.limits();
@@ -363,7 +378,7 @@ fn two_body_rows_match_finite_differences() {
             checked += 1;
         }
     }
-    assert!(checked >= 20, "only {checked} pairs checked");
+    assert!(checked >= min_checked, "only {checked} pairs checked");
 }
 
 #[test]

@@ -17,20 +17,32 @@
 //! | box | the surface point | none at a vertex, the edge at an edge, the face's two axes on a face |
 //! | convex hull | the surface point | the plane normal to the pair's normal (treated as a face) |
 //!
-//! A link capsule's closest axis point slides along the axis when it is interior to it.
+//! A link capsule's closest axis point slides along the axis when it is interior to it. A
+//! link box or hull carries its closest point on a vertex, an edge or a face, found from
+//! the vertices that support it along the normal (those within 0.1 µm of the support value): a vertex
+//! does not slide, an edge point slides along the edge, a face point in the face's plane
+//! ([`ContactFeatures::link_face`]: that plane turns with the link's body). The core of a
+//! polytope grown by a radius is its bare surface point.
 //!
 //! A self-collision pair ([`contact_features_link_link`]) has a second link in the
-//! obstacle's place: a capsule there is treated as a capsule obstacle (its axis point, and
-//! the axis if the point is interior to it), a box or hull as a face (the plane normal to
-//! the pair's normal), as a hull obstacle is.
+//! obstacle's place, with the same rules: a capsule there is treated as a capsule obstacle
+//! (its axis point, and the axis if the point is interior to it), a box or hull by the
+//! vertex, edge or face that carries its closest point.
 
 use nalgebra::{Point3, Vector3};
 
 use super::link::LinkShape;
+use super::link_polytope::LinkPolytope;
 use super::obstacle::{Obstacle, ObstacleShape};
 
 /// Relative distance from an end of an edge within which a closest point counts as that end.
 const END_TOLERANCE: f64 = 1e-9;
+
+/// How far (m) below a polytope's support value along the normal a vertex still counts as
+/// supporting it: two such vertices make the closest feature an edge, three a face. Wider
+/// than the distance queries' error on the normal times a link's size, so that a face is
+/// never taken for a vertex (which would add curvature the distance does not have).
+const SUPPORT_TOLERANCE: f64 = 1e-7;
 
 /// The features of one pair. See the module documentation.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -47,6 +59,73 @@ pub struct ContactFeatures {
     pub obstacle_tangents: [Vector3<f64>; 2],
     /// 0 (a vertex or a point), 1 (an edge) or 2 (a face).
     pub obstacle_tangent_count: usize,
+    /// The link's closest point is on a face of a box or hull link: it slides in the plane
+    /// normal to the pair's normal, and that plane turns with the link's body.
+    pub link_face: bool,
+}
+
+/// The feature of a polytope that carries its closest point.
+enum PolytopeFeature {
+    Vertex,
+    /// An edge, with its unit direction (world coordinates).
+    Edge(Vector3<f64>),
+    Face,
+}
+
+/// Which feature of `p` is extreme along the unit direction `toward` (world coordinates):
+/// the vertices within `SUPPORT_TOLERANCE` of the support value (one: a vertex, two: an
+/// edge, more: a face).
+fn polytope_feature(p: &LinkPolytope, toward: &Vector3<f64>) -> PolytopeFeature {
+    let pose = p.pose();
+    let local = pose.rotation.inverse_transform_vector(toward);
+    let points = p.model().points();
+    let support = points
+        .iter()
+        .map(|v| v.coords.dot(&local))
+        .fold(f64::NEG_INFINITY, f64::max);
+    let mut first = None;
+    let mut count = 0;
+    let mut edge = Vector3::zeros();
+    for v in points {
+        if v.coords.dot(&local) < support - SUPPORT_TOLERANCE {
+            continue;
+        }
+        count += 1;
+        match first {
+            None => first = Some(*v),
+            Some(a) if count == 2 => edge = v - a,
+            Some(_) => {}
+        }
+    }
+    match count {
+        0 | 1 => PolytopeFeature::Vertex,
+        2 if edge.norm_squared() > 1e-24 => PolytopeFeature::Edge(pose.rotation * edge.normalize()),
+        2 => PolytopeFeature::Vertex,
+        _ => PolytopeFeature::Face,
+    }
+}
+
+/// The link's side of a pair: its core, the direction its closest point slides along (an
+/// axis or an edge) and whether it is on a face.
+fn link_side(
+    link: &LinkShape,
+    link_point: &Point3<f64>,
+    normal: &Vector3<f64>,
+) -> (Point3<f64>, Option<Vector3<f64>>, bool) {
+    match link {
+        LinkShape::Capsule(c) => {
+            let core = link_point + normal * c.radius;
+            (core, edge_tangent(&c.a, &c.b, &core), false)
+        }
+        LinkShape::Polytope(p) => {
+            let core = link_point + normal * p.total_radius();
+            match polytope_feature(p, &-normal) {
+                PolytopeFeature::Vertex => (core, None, false),
+                PolytopeFeature::Edge(u) => (core, Some(u), false),
+                PolytopeFeature::Face => (core, None, true),
+            }
+        }
+    }
 }
 
 /// The features of a self-collision pair: [`contact_features`] with the second link's
@@ -67,30 +146,17 @@ pub fn contact_features_link_link(
     other_point: &Point3<f64>,
     normal: &Vector3<f64>,
 ) -> ContactFeatures {
-    let mut out = match link.as_capsule() {
-        Some(c) => {
-            let link_core = link_point + normal * c.radius;
-            ContactFeatures {
-                link_core,
-                obstacle_core: *other_point,
-                link_tangent: edge_tangent(&c.a, &c.b, &link_core),
-                obstacle_tangents: [Vector3::zeros(); 2],
-                obstacle_tangent_count: 0,
-            }
-        }
-        // As in `contact_features`: a polytope link makes the pair a face contact.
-        None => {
-            return ContactFeatures {
-                link_core: *link_point,
-                obstacle_core: *other_point,
-                link_tangent: None,
-                obstacle_tangents: plane_basis(normal),
-                obstacle_tangent_count: 2,
-            }
-        }
+    let (link_core, link_tangent, link_face) = link_side(link, link_point, normal);
+    let mut out = ContactFeatures {
+        link_core,
+        obstacle_core: *other_point,
+        link_tangent,
+        obstacle_tangents: [Vector3::zeros(); 2],
+        obstacle_tangent_count: 0,
+        link_face,
     };
-    match other.as_capsule() {
-        Some(c) => {
+    match other {
+        LinkShape::Capsule(c) => {
             let core = other_point - normal * c.radius;
             out.obstacle_core = core;
             if let Some(t) = edge_tangent(&c.a, &c.b, &core) {
@@ -98,9 +164,19 @@ pub fn contact_features_link_link(
                 out.obstacle_tangent_count = 1;
             }
         }
-        None => {
-            out.obstacle_tangents = plane_basis(normal);
-            out.obstacle_tangent_count = 2;
+        LinkShape::Polytope(p) => {
+            out.obstacle_core = other_point - normal * p.total_radius();
+            match polytope_feature(p, normal) {
+                PolytopeFeature::Vertex => {}
+                PolytopeFeature::Edge(t) => {
+                    out.obstacle_tangents[0] = t;
+                    out.obstacle_tangent_count = 1;
+                }
+                PolytopeFeature::Face => {
+                    out.obstacle_tangents = plane_basis(normal);
+                    out.obstacle_tangent_count = 2;
+                }
+            }
         }
     }
     out
@@ -131,9 +207,9 @@ fn plane_basis(n: &Vector3<f64>) -> [Vector3<f64>; 2] {
 /// The features carrying a pair's closest points.
 ///
 /// # Arguments
-/// * `link` — the placed link shape the pair was computed for (world coordinates). A shape
-///   other than a capsule is treated as a face contact on the obstacle's side (the
-///   curvature of translation dropped: the safe side).
+/// * `link` — the placed link shape the pair was computed for (world coordinates): a
+///   capsule, or a box or hull whose closest vertex, edge or face is found (module
+///   documentation).
 /// * `obstacle` — the obstacle, at the pose the pair was computed for.
 /// * `link_point`, `obstacle_point`, `normal` — the pair's `C`, `O` and unit normal (from `O`
 ///   towards `C`), as [`Pair`](super::Pair) and [`Proximity`](super::Proximity) give them.
@@ -147,17 +223,7 @@ pub fn contact_features(
     obstacle_point: &Point3<f64>,
     normal: &Vector3<f64>,
 ) -> ContactFeatures {
-    let Some(link) = link.as_capsule() else {
-        return ContactFeatures {
-            link_core: *link_point,
-            obstacle_core: *obstacle_point,
-            link_tangent: None,
-            obstacle_tangents: plane_basis(normal),
-            obstacle_tangent_count: 2,
-        };
-    };
-    let link_core = link_point + normal * link.radius;
-    let link_tangent = edge_tangent(&link.a, &link.b, &link_core);
+    let (link_core, link_tangent, link_face) = link_side(link, link_point, normal);
     let pose = obstacle.pose();
     let mut out = ContactFeatures {
         link_core,
@@ -165,6 +231,7 @@ pub fn contact_features(
         link_tangent,
         obstacle_tangents: [Vector3::zeros(); 2],
         obstacle_tangent_count: 0,
+        link_face,
     };
     // An edge's tangent, if the closest point is interior to that edge.
     let edge = match obstacle.shape() {

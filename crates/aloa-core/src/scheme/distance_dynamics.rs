@@ -17,7 +17,12 @@
 //! minimum of `½|C(s) − O(t)|²` over the sliding parameters) the distance then curves less.
 //! `G` holds the sliding directions (the link's axis `u`; minus the obstacle's edge or face
 //! axes `σ`), and for each `m_j = g_jᵀ w + rᵀ(Ω_j × g_j)`, with `Ω_j` the angular velocity
-//! of the body that carries `g_j`. This makes `d̈` exact for every pair of features the
+//! of the body that carries `g_j` — in a self pair both bodies turn, and each sliding
+//! direction takes its own body's `Ω`. For a face (either side) `G` spans the plane normal
+//! to `n` and, with `r = ρn`, the sliding and curvature terms reduce to
+//! `2 (Ω_f × n)ᵀ w − ρ |Ω_f × n|²`, `Ω_f` the angular velocity of the face's body: the
+//! plane's own turning, which the face contact of either body must use (not the other
+//! body's). This makes `d̈` exact for every pair of features the
 //! distance module produces: a link end or an interior axis point against a point, a sphere,
 //! a segment, a capsule, a window edge, a box vertex, edge or face — with the arm and the
 //! obstacle both moving and turning.
@@ -25,9 +30,13 @@
 //! What is neglected (and said where it matters, in [`barrier`](super::barrier)):
 //! - two nearly parallel edges (`|u·σ| > 1 − 5·10⁻⁷`): only the link's sliding is kept, which
 //!   is exact for translation; the rotation of the common direction is neglected;
-//! - a face of a convex hull is not identified: a hull pair is treated as a face contact
-//!   (the curvature of translation dropped, which errs on the safe side; rotation terms
-//!   neglected);
+//! - a face of a convex hull *obstacle* is not identified: such a pair is treated as a face
+//!   contact on the obstacle (the curvature of translation dropped, which errs on the safe
+//!   side). A box or hull *link* (and either link of a self pair) is: its vertex, edge or
+//!   face ([`contact_features`](crate::distance::contact_features)) slides as above, a face
+//!   in the plane normal to `n` that turns with its own body;
+//! - two parallel faces touching along a patch: the larger of the two one-sided sliding
+//!   terms (the smaller `d̈`, the distance being the smaller of the two);
 //! - where a closest point changes feature (an edge's interior to its end), `d̈` jumps: the
 //!   distance is only C¹ there, and each side's formula is exact on its side;
 //! - a core distance `ρ ≤ 10⁻⁹` m (touching cores) drops the curvature term.
@@ -213,44 +222,82 @@ fn sliding_curvature(
     link_omega: &Vector3<f64>,
     obstacle_omega: &Vector3<f64>,
 ) -> f64 {
+    let obstacle_face = f.obstacle_tangent_count == 2;
+    if f.link_face {
+        // A face spans the tangent plane (every sliding direction is normal to r), so the
+        // other side's axis or edge adds nothing; the plane turns with the link's body.
+        // Two faces (parallel, touching along a patch): the distance is the smaller of the
+        // two one-sided ones, whose d̈ is the smaller — the larger sliding term.
+        let n = r.normalize();
+        let basis = plane_basis(&n);
+        let on_link = gram_curvature(&basis.map(|t| (t, *link_omega)), 2, r, w);
+        if obstacle_face {
+            let on_obstacle = gram_curvature(
+                &[0, 1].map(|k| (-f.obstacle_tangents[k], *obstacle_omega)),
+                2,
+                r,
+                w,
+            );
+            return on_link.max(on_obstacle);
+        }
+        return on_link;
+    }
     // Sliding directions as columns of G, each with the angular velocity of its body. An
-    // obstacle face already spans the tangent plane (every sliding direction is normal to
-    // r), so a link axis adds nothing to it.
-    let mut g = [Vector3::zeros(); 2];
-    let mut omega = [Vector3::zeros(); 2];
+    // obstacle face already spans the tangent plane, so a link axis adds nothing to it.
+    let mut g = [(Vector3::zeros(), Vector3::zeros()); 2];
     let mut count = 0;
-    if f.obstacle_tangent_count == 2 {
-        for k in 0..2 {
-            g[k] = -f.obstacle_tangents[k];
-            omega[k] = *obstacle_omega;
+    if obstacle_face {
+        for (k, slot) in g.iter_mut().enumerate() {
+            *slot = (-f.obstacle_tangents[k], *obstacle_omega);
         }
         count = 2;
     } else {
         if let Some(u) = f.link_tangent {
-            g[0] = u;
-            omega[0] = *link_omega;
+            g[0] = (u, *link_omega);
             count = 1;
         }
         if f.obstacle_tangent_count == 1 {
             let s = -f.obstacle_tangents[0];
-            let parallel = count == 1 && 1.0 - g[0].dot(&s).powi(2) < PARALLEL;
+            let parallel = count == 1 && 1.0 - g[0].0.dot(&s).powi(2) < PARALLEL;
             if !parallel {
-                g[count] = s;
-                omega[count] = *obstacle_omega;
+                g[count] = (s, *obstacle_omega);
                 count += 1;
             }
         }
     }
-    let m = |j: usize| g[j].dot(w) + r.dot(&omega[j].cross(&g[j]));
+    gram_curvature(&g, count, r, w)
+}
+
+/// `mᵀ(GᵀG)⁻¹m` for the first `count` sliding directions `g_j` (with the angular velocity
+/// `Ω_j` of the body carrying each), `m_j = g_jᵀ w + rᵀ(Ω_j × g_j)`.
+fn gram_curvature(
+    g: &[(Vector3<f64>, Vector3<f64>); 2],
+    count: usize,
+    r: &Vector3<f64>,
+    w: &Vector3<f64>,
+) -> f64 {
+    let m = |j: usize| g[j].0.dot(w) + r.dot(&g[j].1.cross(&g[j].0));
     match count {
         0 => 0.0,
-        1 => m(0).powi(2) / g[0].norm_squared(),
+        1 => m(0).powi(2) / g[0].0.norm_squared(),
         _ => {
             // (GᵀG)⁻¹ of a 2×2 Gram matrix.
-            let (h00, h01, h11) = (g[0].dot(&g[0]), g[0].dot(&g[1]), g[1].dot(&g[1]));
+            let (a, b) = (&g[0].0, &g[1].0);
+            let (h00, h01, h11) = (a.dot(a), a.dot(b), b.dot(b));
             let det = h00 * h11 - h01 * h01;
             let (m0, m1) = (m(0), m(1));
             (h11 * m0 * m0 - 2.0 * h01 * m0 * m1 + h00 * m1 * m1) / det
         }
     }
+}
+
+/// Two unit vectors spanning the plane normal to the unit vector `n`.
+fn plane_basis(n: &Vector3<f64>) -> [Vector3<f64>; 2] {
+    let helper = if n.x.abs() < 0.9 {
+        Vector3::x()
+    } else {
+        Vector3::y()
+    };
+    let t1 = n.cross(&helper).normalize();
+    [t1, n.cross(&t1)]
 }
