@@ -193,8 +193,9 @@ fn edge_tangent(a: &Point3<f64>, b: &Point3<f64>, p: &Point3<f64>) -> Option<Vec
     (t > END_TOLERANCE && t < 1.0 - END_TOLERANCE).then(|| e / len2.sqrt())
 }
 
-/// Two unit vectors spanning the plane normal to the unit vector `n`.
-fn plane_basis(n: &Vector3<f64>) -> [Vector3<f64>; 2] {
+/// Two unit vectors spanning the plane normal to the unit vector `n` (the tangents of a
+/// sliding contact; the barrier's `d̈` uses the same basis).
+pub(crate) fn plane_basis(n: &Vector3<f64>) -> [Vector3<f64>; 2] {
     let helper = if n.x.abs() < 0.9 {
         Vector3::x()
     } else {

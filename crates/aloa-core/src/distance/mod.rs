@@ -85,6 +85,7 @@ pub use capsule_primitive::{
 };
 pub use data::{DistanceData, Pair};
 pub use error::SceneError;
+pub(crate) use feature::plane_basis;
 pub use feature::{contact_features, contact_features_link_link, ContactFeatures};
 pub use link::{Capsule, LinkShape};
 pub use link_link::{contact_link_link, distance_link_link};

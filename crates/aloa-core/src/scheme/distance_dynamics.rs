@@ -48,7 +48,7 @@
 //! ([`link_pair_distance_dynamics`]): `O` is held fixed on that link's body, so
 //! `v_O = J₂q̇`, `a_O = J₂q̈ + J̇₂q̇`, and the same formulas give `g = nᵀ(J₁ − J₂)`.
 
-use crate::distance::{ContactFeatures, Obstacle};
+use crate::distance::{plane_basis, ContactFeatures, Obstacle};
 use crate::kinematics::{point_bias_acceleration, point_jacobian, KinematicsData};
 use crate::robot::Robot;
 use nalgebra::{Matrix3xX, Vector3};
@@ -289,15 +289,4 @@ fn gram_curvature(
             (h11 * m0 * m0 - 2.0 * h01 * m0 * m1 + h00 * m1 * m1) / det
         }
     }
-}
-
-/// Two unit vectors spanning the plane normal to the unit vector `n`.
-fn plane_basis(n: &Vector3<f64>) -> [Vector3<f64>; 2] {
-    let helper = if n.x.abs() < 0.9 {
-        Vector3::x()
-    } else {
-        Vector3::y()
-    };
-    let t1 = n.cross(&helper).normalize();
-    [t1, n.cross(&t1)]
 }
