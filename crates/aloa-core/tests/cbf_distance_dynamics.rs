@@ -10,9 +10,8 @@ mod common;
 use aloa_core::distance::{contact_features, LinkShape, Obstacle, ObstacleMotion, Scene};
 use aloa_core::kinematics::forward_kinematics;
 use aloa_core::placement::placed;
-use aloa_core::robot::MeshShape;
 use aloa_core::scheme::distance_dynamics::distance_dynamics;
-use aloa_core::{KinematicsData, LinkGeometry, Robot, UrdfOptions};
+use aloa_core::{KinematicsData, LinkGeometry, Robot};
 use common::Rng;
 use nalgebra::{DVector, Isometry3, Matrix3xX, Point3, Translation3, UnitQuaternion, Vector3};
 
@@ -158,12 +157,7 @@ fn distance_rates_match_finite_differences_along_random_motions() {
 /// link's closest point on a vertex, an edge or a face of it, turning with the link.
 #[test]
 fn distance_rates_of_polytope_links_match_finite_differences() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/shapes.urdf");
-    let options = UrdfOptions {
-        meshes: MeshShape::Hull,
-        ..UrdfOptions::default()
-    };
-    let robot = Robot::from_urdf_file_with(path, &options).unwrap();
+    let robot = common::robots::shapes_arm();
     let links = LinkGeometry::from_collision(&robot).unwrap();
     let mut rng = Rng::new(12);
     let mut checked = [[0usize; 2]; 6];

@@ -18,12 +18,10 @@ mod common;
 use aloa_core::campaign::rng::SplitMix64;
 use aloa_core::distance::{contact_features_link_link, contact_link_link, DistanceData, Scene};
 use aloa_core::kinematics::forward_kinematics;
-use aloa_core::robot::{MeshShape, SelfCollision, SelfCollisionOptions, SelfPairExclusion, Srdf};
+use aloa_core::robot::{SelfCollision, SelfCollisionOptions, SelfPairExclusion, Srdf};
 use aloa_core::scheme::distance_dynamics::link_pair_distance_dynamics;
 use aloa_core::scheme::{obstacle_row, relative_point_motion, PairPoint};
-use aloa_core::{
-    placed, Controller, ControllerSettings, KinematicsData, LinkGeometry, Robot, UrdfOptions,
-};
+use aloa_core::{placed, Controller, ControllerSettings, KinematicsData, LinkGeometry, Robot};
 use common::Rng;
 use nalgebra::{DVector, Matrix3xX, Point3};
 
@@ -54,15 +52,6 @@ fn capsule_arm() -> Robot {
     robot.with_link_geometry(links).unwrap()
 }
 
-fn shapes_arm() -> Robot {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/shapes.urdf");
-    let options = UrdfOptions {
-        meshes: MeshShape::Hull,
-        ..UrdfOptions::default()
-    };
-    Robot::from_urdf_file_with(path, &options).unwrap()
-}
-
 fn few_samples() -> SelfCollisionOptions {
     SelfCollisionOptions {
         samples: 200,
@@ -72,7 +61,7 @@ fn few_samples() -> SelfCollisionOptions {
 
 #[test]
 fn adjacent_links_and_links_on_one_body_are_never_paired() {
-    for robot in [capsule_arm(), shapes_arm()] {
+    for robot in [capsule_arm(), common::robots::shapes_arm()] {
         let geometry = LinkGeometry::from_collision(&robot).unwrap();
         let sc = SelfCollision::generate(&robot, &geometry, None, &few_samples()).unwrap();
         let bodies = geometry.bodies();
@@ -95,7 +84,7 @@ fn adjacent_links_and_links_on_one_body_are_never_paired() {
     }
     // The capsule arm's links: base, a1 … a5 on bodies 0 … 5; the two links of l2 in
     // shapes.urdf share body 2 and are excluded as one body.
-    let robot = shapes_arm();
+    let robot = common::robots::shapes_arm();
     let geometry = LinkGeometry::from_collision(&robot).unwrap();
     let sc = SelfCollision::generate(&robot, &geometry, None, &few_samples()).unwrap();
     let names = geometry.names();
@@ -139,7 +128,7 @@ fn srdf_disabled_pairs_are_not_checked() {
 
 #[test]
 fn generation_is_deterministic_for_a_seed_and_follows_the_documented_sampling() {
-    let robot = shapes_arm();
+    let robot = common::robots::shapes_arm();
     let geometry = LinkGeometry::from_collision(&robot).unwrap();
     let options = few_samples();
     let one = SelfCollision::generate(&robot, &geometry, None, &options).unwrap();
@@ -253,7 +242,7 @@ fn two_body_rows_match_finite_differences() {
 /// an edge or a vertex of either link, both links turning.
 #[test]
 fn two_body_rows_of_polytope_links_match_finite_differences() {
-    let robot = shapes_arm();
+    let robot = common::robots::shapes_arm();
     let links = LinkGeometry::from_collision(&robot).unwrap();
     let robot = robot.with_link_geometry(links).unwrap();
     two_body_rows_match_finite_differences_on(&robot, 1e-3, 10);

@@ -4,8 +4,7 @@
 mod common;
 
 use aloa_core::distance::Scene;
-use aloa_core::robot::MeshShape;
-use aloa_core::{Controller, ControllerSettings, LinkGeometry, Robot, Scheme, UrdfOptions};
+use aloa_core::{Controller, ControllerSettings, LinkGeometry, Scheme};
 use common::alloc_counter::{allocations_during, Counting};
 use nalgebra::Vector3;
 
@@ -14,12 +13,7 @@ static ALLOCATOR: Counting = Counting;
 
 #[test]
 fn steps_with_self_pairs_allocate_nothing() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/shapes.urdf");
-    let options = UrdfOptions {
-        meshes: MeshShape::Hull,
-        ..UrdfOptions::default()
-    };
-    let robot = Robot::from_urdf_file_with(path, &options).unwrap();
+    let robot = common::robots::shapes_arm();
     let links = LinkGeometry::from_collision(&robot).unwrap();
     let robot = robot.with_link_geometry(links).unwrap();
     assert!(!robot.self_collision().is_empty());

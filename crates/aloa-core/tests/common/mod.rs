@@ -11,6 +11,7 @@ pub mod geometry;
 pub mod kinematics_fd;
 pub mod qp_collection;
 pub mod reference_polish;
+pub mod robots;
 pub mod scenes;
 
 use aloa_core::QpProblem;
