@@ -294,10 +294,13 @@ impl SelfCollision {
         let mut nearest = vec![f64::INFINITY; candidates.len()];
         let mut rng = SplitMix64::new(options.seed);
         let limits = robot.limits();
+        // Each variable's range once: finding its joint is a search over the joints.
+        let ranges: Vec<(f64, f64)> = (0..n)
+            .map(|i| sample_range(robot, i, limits.q_min[i], limits.q_max[i]))
+            .collect();
         let mut q = DVector::zeros(n);
         for _ in 0..options.samples {
-            for (i, qi) in q.iter_mut().enumerate() {
-                let (lo, hi) = sample_range(robot, i, limits.q_min[i], limits.q_max[i]);
+            for (qi, &(lo, hi)) in q.iter_mut().zip(&ranges) {
                 *qi = rng.uniform(lo, hi);
             }
             forward_kinematics(robot, &mut kin, q.as_view(), dq.as_view());
