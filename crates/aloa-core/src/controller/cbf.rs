@@ -71,6 +71,8 @@ impl CbfWorkspace {
         settings: &ControllerSettings,
     ) -> Result<Self, AloaError> {
         robot.require_finite_acceleration_limits("cbf")?;
+        // Room for a barrier row per pair and the speed row (scheme::speed_row).
+        let max_rows = max_rows + 1;
         let n = robot.dof();
         let m = settings.task.rows();
         let solver = |vars: usize, m_eq: usize| {

@@ -337,13 +337,16 @@ pub struct CbfAssembly {
     pub min_margin: f64,
     /// Joints whose state is outside their viable set (brought back).
     pub recovering: usize,
+    /// Whether the step has a speed row ([`speed_row`](super::speed_row)), after the
+    /// barrier rows.
+    pub speed_row: bool,
 }
 
 /// The `cbf` scheme's first level into `qp` (n unknowns, 3 equalities — 6 under the pose
-/// task — room for every pair): eq. 6's `J x = d` at the middle of the control period
+/// task — room for every pair and one more): eq. 6's `J x = d` at the middle of the control period
 /// ([`tracking_equality_midpoint`], with the last command `ddq_prev` and the workspace
 /// `predicted`), `Q = I`, `p = −x_ref`, one barrier row per pair of `input.pairs` that can
-/// bind, and the viable bounds.
+/// bind, the speed row if one can bind, and the viable bounds.
 ///
 /// # Arguments
 /// * `settings` — eq. 6's gains, `d_inner` and eq. 13's `margin` (the soft limits' band).
@@ -445,6 +448,7 @@ pub fn assemble_cbf(
         rows: summary.rows,
         min_margin: summary.min_margin,
         recovering,
+        speed_row: summary.speed.is_some(),
     })
 }
 

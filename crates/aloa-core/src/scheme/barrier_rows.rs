@@ -10,6 +10,9 @@
 //! [`link_pair_distance_dynamics`] (`g = nᵀ(J₁ − J₂)`, both points' `J̇q̇`), and its
 //! authority `Σ|g_i|·A_i` is that of the relative motion. Its distance to keep is the
 //! self-collision one, `d_self`.
+//!
+//! Along the way each pair's [`speed_bound`] is found, and the one most over its budget
+//! becomes the step's speed row ([`speed_row`](super::speed_row)).
 
 use super::assemble::StepInput;
 use super::barrier::{
@@ -18,6 +21,7 @@ use super::barrier::{
 use super::distance_dynamics::{distance_dynamics, link_pair_distance_dynamics, DistanceRate};
 use super::obstacle::pair_key;
 use super::settings::CbfSettings;
+use super::speed_row::{push_speed_row, speed_bound, SpeedBound};
 use crate::distance::{contact_features, contact_features_link_link, Pair};
 use crate::error::AloaError;
 use crate::qp::QpProblem;
@@ -30,10 +34,12 @@ pub struct BarrierSummary {
     pub rows: usize,
     /// The smallest braking-aware margin `h` over all pairs (m); `∞` without pairs.
     pub min_margin: f64,
+    /// The speed row pushed after the barrier rows, if any pair's can bind.
+    pub speed: Option<SpeedBound>,
 }
 
 /// Pushes one row per pair of `input.pairs` whose barrier can bind within the bounds
-/// `lower ≤ ddq ≤ upper` (module documentation).
+/// `lower ≤ ddq ≤ upper`, then the step's speed row (module documentation).
 ///
 /// # Arguments
 /// * `input` — the step; its `pairs` are every pair (the rows select themselves), its
@@ -70,11 +76,24 @@ pub fn push_barrier_rows(
     let mut summary = BarrierSummary {
         rows: 0,
         min_margin: f64::INFINITY,
+        speed: None,
     };
     for pair in input.pairs {
-        let (rate, keep) = match pair.other_link {
-            None => (obstacle_rate(input, pair, jacobian, gradient)?, d_safe),
-            Some(other) => (self_rate(input, pair, other, jacobian, gradient)?, d_self),
+        let (body, link) = link_of(input, pair.link)?;
+        let (rate, keep, joints) = match pair.other_link {
+            None => (
+                obstacle_rate(input, pair, body, link, jacobian, gradient)?,
+                d_safe,
+                (0, body),
+            ),
+            Some(other) => {
+                let (other_body, other_link) = link_of(input, other)?;
+                let rate = self_rate(
+                    input, pair, body, link, other_body, other_link, jacobian, gradient,
+                );
+                // The distance of two links depends on the joints between their bodies only.
+                (rate, d_self, (body.min(other_body), body.max(other_body)))
+            }
         };
         let mut authority = 0.0;
         let mut lowest = rate.bias;
@@ -85,6 +104,21 @@ pub fn push_barrier_rows(
         let brake = braking_deceleration(settings, authority);
         let margin = braking_aware_margin(keep, &rate, brake, dt);
         summary.min_margin = summary.min_margin.min(margin);
+        let speed = speed_bound(
+            settings,
+            dt,
+            &rate,
+            authority,
+            margin,
+            input.robot,
+            joints,
+            input.dq,
+            lower,
+            upper,
+        );
+        if let Some(s) = speed.filter(|s| summary.speed.is_none_or(|t| s.scale < t.scale)) {
+            summary.speed = Some(s);
+        }
         // Most pairs are far: a cheap sufficient test first, the closed form only if it
         // fails (the same rows either way).
         if condition_met_by(settings, keep, &rate, brake, margin, dt, lowest) {
@@ -103,6 +137,9 @@ pub fn push_barrier_rows(
             pair_key(pair, n_obstacles),
         )?;
         summary.rows += 1;
+    }
+    if let Some(s) = &summary.speed {
+        push_speed_row(s, input.robot, input.dq, gradient, qp)?;
     }
     Ok(summary)
 }
@@ -129,10 +166,11 @@ fn link_of<'a>(
 fn obstacle_rate(
     input: &StepInput<'_>,
     pair: &Pair,
+    body: usize,
+    link: &crate::distance::LinkShape,
     jacobian: &mut Matrix3xX<f64>,
     gradient: &mut [f64],
 ) -> Result<DistanceRate, AloaError> {
-    let (body, link) = link_of(input, pair.link)?;
     let n_obstacles = input.scene.len();
     let obstacle =
         input
@@ -159,16 +197,19 @@ fn obstacle_rate(
     ))
 }
 
-/// `d̈ = gradient · ddq + bias` of a self-collision pair with second link `other`.
+/// `d̈ = gradient · ddq + bias` of a self-collision pair whose second link is `other_shape`
+/// on `other_body`.
+#[allow(clippy::too_many_arguments)]
 fn self_rate(
     input: &StepInput<'_>,
     pair: &Pair,
-    other: usize,
+    body: usize,
+    link: &crate::distance::LinkShape,
+    other_body: usize,
+    other_shape: &crate::distance::LinkShape,
     jacobian: &mut Matrix3xX<f64>,
     gradient: &mut [f64],
-) -> Result<DistanceRate, AloaError> {
-    let (body, link) = link_of(input, pair.link)?;
-    let (other_body, other_shape) = link_of(input, other)?;
+) -> DistanceRate {
     let p = &pair.proximity;
     let features = contact_features_link_link(
         link,
@@ -177,7 +218,7 @@ fn self_rate(
         &p.obstacle_point,
         &p.normal,
     );
-    Ok(link_pair_distance_dynamics(
+    link_pair_distance_dynamics(
         input.robot,
         input.kin,
         body,
@@ -187,5 +228,5 @@ fn self_rate(
         p.distance,
         jacobian,
         gradient,
-    ))
+    )
 }

@@ -21,6 +21,7 @@
 //! | [`braking`] | the discrete braking distance of a sampled double integrator and the edge of the admissible accelerations | [`braking::braking_distance`], [`braking::max_accel_to_stop_below`] |
 //! | [`barrier`] | the braking-aware barrier `h(e', v') ≥ (1 − γ dt) h(e, v)` as one bound `d̈ ≥ a*`; its guarantee | [`barrier::barrier_threshold`] |
 //! | [`barrier_rows`] | one row per pair that can bind within the bounds | [`barrier_rows::push_barrier_rows`] |
+//! | [`speed_row`] | one row a step bounding the joint speeds of the pair whose speed pulls it inward past its budget | [`speed_row::speed_bound`] |
 //! | [`viable_bounds`] | position, velocity and acceleration limits as bounds feasible from every viable state (Del Prete 2018) | [`viable_bounds::viable_bounds`] |
 //! | [`null_space`] | the reference `x_ref` of the cost `½|ddq − x_ref|²`: damping, posture, soft limits | [`null_space::null_space_reference`] |
 //! | [`assemble`] | the three levels' QPs: tracking exact, tracking relaxed, least barrier violation | [`assemble_cbf`], [`assemble_relaxed`], [`assemble_least_violation`] |
@@ -44,6 +45,7 @@ pub mod null_space;
 pub mod obstacle;
 pub mod pose;
 pub mod settings;
+pub mod speed_row;
 pub mod tracking;
 pub mod viable_bounds;
 
