@@ -31,7 +31,9 @@
 //! **Feasibility under the bounds.** Braking, `d̈ = clamp(−v/dt, 0, ā)`, satisfies the row
 //! whenever `h ≥ 0` (one braking step leaves the stopping point where it was), so the row
 //! never asks more than `ā` — which the joints can deliver as long as `ā` is within their
-//! authority left by the other rows and the bounds. From `h < 0` (a start inside the
+//! authority left by the other rows and the bounds, and the part of `d̈` that the joints'
+//! speed causes (the bias) does not pull the pair in by more than the rest of it: the
+//! [`speed_row`](super::speed_row) bounds the speeds so that it does not. From `h < 0` (a start inside the
 //! margin, or after a step that could not meet its row) the row asks to recover at rate `γ`
 //! but never more than the pair's whole authority `Σ|g_i|·A_i`: a demand no arm can meet
 //! would only inflate the least violation that every other row is then relaxed by. With the curvature term dropped
@@ -43,7 +45,9 @@
 //! keeps `h ≥ 0`, hence `d ≥ d_safe` at every sample — forward invariance — provided:
 //! 1. the step's hard level (barrier rows and the viable joint bounds) is feasible: a pair
 //!    squeezed between obstacles, or a contact point the joints cannot move along `n`, can
-//!    make it infeasible; the controller then commands the least violation
+//!    make it infeasible, and so can a bias that pulls a pair in by more than its
+//!    authority (which the speed row prevents only approximately: it reads the bias along
+//!    the speeds' present direction); the controller then commands the least violation
 //!    (`barrier_relaxed`);
 //! 2. the model holds: `ddq` is held over the period as SPEC §6 integrates, and `d̈` is
 //!    constant over it (exact to first order; what changes within a period is `O(dt³)`);
