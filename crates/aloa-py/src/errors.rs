@@ -58,7 +58,8 @@ pub const ROWS_WARNING: usize = 500;
 /// Warns ([`PerformanceWarning`]) if `ctrl`'s QP may hold more than [`ROWS_WARNING`]
 /// obstacle rows: a tick where many of them are active solves a dense QP of that size.
 pub fn warn_if_slow(py: Python<'_>, ctrl: &aloa_core::Controller) -> PyResult<()> {
-    let rows = ctrl.last_qp().max_ineq();
+    // The pairs the QP is sized for (under `cbf` it has one row more, the speed row).
+    let rows = ctrl.distances().max_pairs();
     if rows > ROWS_WARNING {
         let msg = std::ffi::CString::new(format!(
             "this controller's QP may hold {rows} obstacle rows ({} links x {} obstacles): a tick with \
