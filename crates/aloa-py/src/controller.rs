@@ -180,8 +180,9 @@ impl PyController {
 
     /// The QP of the last step as a dict: `Q, p, J, d, A, b, lower, upper` (only the
     /// active rows of `A`, `b`), `n_ineq` and `row_keys` (one int per row, naming its
-    /// link–obstacle pair; what `QpSolver.solve` takes to warm-start as the controller
-    /// does). Under MAN, `A` is empty and the bounds infinite.
+    /// link–obstacle pair — under `cbf` a last row keyed `2**39 - 1` is the speed row;
+    /// what `QpSolver.solve` takes to warm-start as the controller does). Under MAN, `A`
+    /// is empty and the bounds infinite.
     #[allow(non_snake_case)]
     fn last_qp<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let qp = self.inner.last_qp();
