@@ -1,5 +1,5 @@
 //! After construction, `Controller::step` under `cbf` allocates nothing: along the paper's
-//! runs, against a moving obstacle, and through every level (tracking relaxed, barrier
+//! runs (fig7 at 1 kHz with its speed rows), against a moving obstacle, and through every level (tracking relaxed, barrier
 //! relaxed), a joint brought back from beyond its limit, and NaN input.
 
 mod common;
@@ -44,6 +44,36 @@ fn a_cbf_step_allocates_nothing_after_construction() {
         assert_eq!(count, 0, "{name}: {count} allocations in 1000 steps");
         assert!(rows_seen > 0, "{name}: the run exercised barrier rows");
     }
+}
+
+#[test]
+fn a_cbf_step_with_a_speed_row_allocates_nothing() {
+    // fig7 at 1 kHz: the speed row (scheme::speed_row) is in the QP on hundreds of steps.
+    let robot = Robot::pa10();
+    let dt = 0.001;
+    let sc = scenario("fig7").unwrap();
+    let path = sc.path.curve();
+    let mut ctrl = Controller::new(&robot, &sc.obstacle.scene(), cbf(dt)).unwrap();
+    let mut q = robot.home().as_slice().to_vec();
+    let mut dq = vec![0.0; 8];
+    let start = ctrl.kinematics_at(&q).tip_position();
+    let mut with_speed_row = 0;
+    let count = allocations_during(|| {
+        for k in 0..10_001 {
+            let p = path.evaluate(k as f64 * dt, &start);
+            ctrl.step(&q, &dq, &p.r, &p.dr, &p.ddr).unwrap();
+            let qp = ctrl.last_qp();
+            let keys = &qp.row_keys[..qp.n_ineq];
+            with_speed_row +=
+                usize::from(keys.contains(&aloa_core::scheme::speed_row::SPEED_ROW_KEY));
+            aloa_core::sim::integrate(&mut q, &mut dq, ctrl.ddq(), dt);
+        }
+    });
+    assert_eq!(count, 0, "{count} allocations in 10 001 steps");
+    assert!(
+        with_speed_row > 100,
+        "{with_speed_row} steps with a speed row"
+    );
 }
 
 #[test]
