@@ -57,6 +57,11 @@
 //! - A moving obstacle adds terms to `b` that do not scale with the joints' speed (its own
 //!   velocity and acceleration): the row treats the whole `b` as if they did.
 //! - `A`, `h` and `∇²d` change with the configuration along the period.
+//! - An outward pull is not bounded, though it can turn inward as a link slides round an
+//!   obstacle: the speeds built up meanwhile are then slowed at rate `γ`, which can come
+//!   late (PA10 campaign, 30 000 runs at 10 ms: 20 under `d_inner`, the worst 2.4 cm
+//!   inside it, none penetrating). Bounding `|b|` instead kept 11 under `d_inner` (worst
+//!   0.6 cm inside) but lost the 1 mm tracking on 12% of the clear-path runs, not 0.7%.
 
 use super::distance_dynamics::DistanceRate;
 use super::obstacle::SELF_PAIR_KEYS;
