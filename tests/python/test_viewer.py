@@ -226,3 +226,20 @@ def test_link_shapes_listed_by_the_robot_keep_their_world_placement():
     np.testing.assert_allclose(ends, [a, b], atol=1e-15)
     assert cap.shape["radius"] == 0.05 and cap.name == "link 3"
     assert _geometry.placed_link({"kind": "unknown"}, 3) is None
+
+
+def test_the_path_plane_of_a_long_run_and_of_one_or_two_points():
+    """A 100 s run at 1 kHz has 100 001 reference points: its plane costs their number, not
+    its square (a full SVD's U would be 75 GiB); one or two points still get two axes."""
+    tau = 0.4
+    normal = np.array([0.0, -math.sin(tau), math.cos(tau)])
+    e1 = np.array([1.0, 0.0, 0.0])
+    e2 = np.cross(normal, e1)
+    s = np.linspace(0.0, 2.0 * math.pi, 300_001)[:, None]
+    pts = [0.3, 0.1, 0.5] + 0.2 * (np.cos(s) * e1 + np.sin(s) * e2)
+    _, u, v = _geometry.path_plane(pts)
+    assert abs(abs(np.cross(u, v) @ normal) - 1.0) < 1e-9
+    for few in (pts[:1], pts[:2]):
+        origin, u, v = _geometry.path_plane(few)
+        np.testing.assert_allclose(origin, few.mean(axis=0))
+        assert abs(u @ v) < 1e-12 and abs(u @ u - 1) < 1e-12 and abs(v @ v - 1) < 1e-12

@@ -197,7 +197,9 @@ def path_plane(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """
     pts = np.asarray(points, float)
     origin = pts.mean(axis=0)
-    _, _, vt = np.linalg.svd(pts - origin, full_matrices=True)
+    # The full U of an (N, 3) matrix is N x N (75 GiB for a 100 s run at 1 ms): only a path
+    # of fewer than three points needs the full V to have two axes.
+    _, _, vt = np.linalg.svd(pts - origin, full_matrices=len(pts) < 3)
     return origin, vt[0], vt[1]
 
 
