@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pathlib
+import signal
 import sys
 
 import numpy as np
@@ -11,6 +12,13 @@ import pytest
 import aloa
 
 ASSETS = pathlib.Path(__file__).resolve().parents[2] / "assets"
+
+# A shell without job control starts a background command with SIGINT ignored (POSIX), and
+# Python then installs no KeyboardInterrupt handler, so the Ctrl-C tests would hear nothing:
+# give the session (and, through exec, the commands it starts) Python's own handler.
+if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+
 
 def example_robot_data() -> pathlib.Path:
     """The `robots/` folder of the example-robot-data package (a test dependency)."""
