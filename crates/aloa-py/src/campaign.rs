@@ -9,7 +9,7 @@ use crate::robot::PyRobot;
 use crate::settings::{settings_dict, settings_from};
 use aloa_core::campaign::scenes::sphere_list;
 use aloa_core::campaign::{CampaignPath, CampaignSpec, RunOutcome, SceneSpec, SchemeStats};
-use aloa_core::{Campaign, ControllerSettings, LinkGeometry, StepStatus};
+use aloa_core::{Campaign, ControllerSettings, StepStatus};
 use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -174,7 +174,7 @@ pub fn run_campaign<'py>(
     shared_settings.del_item("scheme")?;
     shared_settings.set_item("dt", dt)?;
     let spec = CampaignSpec {
-        links: LinkGeometry::segments(&robot.inner),
+        links: robot.inner.link_geometry().clone(),
         robot: robot.inner.clone(),
         paths: core_paths,
         schemes: schemes.clone(),

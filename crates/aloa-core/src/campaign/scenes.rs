@@ -7,9 +7,14 @@
 //! (uniform in their ranges); the centre sits at `radius + link radius + clearance` from the
 //! point along the direction. A negative clearance cuts into the free motion. Spheres closer
 //! than `start_clearance` to the robot's start are drawn again.
+//!
+//! A polytope link (a URDF box, a mesh's hull) has for its axis its longest chord between
+//! two vertices found from its centre (a chord of a convex shape lies inside it), and the
+//! centre sits along the direction where the sphere's signed distance to the polytope is the
+//! clearance (found by bisection; the drawn numbers are the same as a capsule's).
 
 use super::rng::SplitMix64;
-use crate::distance::{LinkShape, Obstacle, Scene};
+use crate::distance::{LinkShape, Obstacle, Scene, SceneError};
 use crate::error::AloaError;
 use nalgebra::{Point3, Vector3};
 
@@ -86,17 +91,18 @@ pub fn draw_scene(spec: &SceneSpec, seed: u64, motion: &[&[LinkShape]]) -> Scene
             if links.is_empty() {
                 break;
             }
-            // Spheres are placed next to capsules (every link shape aloa has today).
-            let Some(link) = links[rng.int(0, links.len() - 1)].as_capsule() else {
-                continue;
-            };
+            let link = &links[rng.int(0, links.len() - 1)];
+            let (a, b) = axis_of(link);
             let s = rng.unit();
-            let point = link.a + (link.b - link.a) * s;
-            let dir = normal_direction(&mut rng, &(link.b - link.a));
+            let point = a + (b - a) * s;
+            let dir = normal_direction(&mut rng, &(b - a));
             let radius = rng.uniform(spec.radius.0, spec.radius.1);
             let clearance = rng.uniform(spec.clearance.0, spec.clearance.1);
-            let centre = point + dir * (radius + link.radius + clearance);
-            let Ok(sphere) = Obstacle::sphere(centre, radius) else {
+            let sphere = match link.as_capsule() {
+                Some(c) => Obstacle::sphere(point + dir * (radius + c.radius + clearance), radius),
+                None => sphere_at_clearance(link, &point, &dir, radius, clearance),
+            };
+            let Ok(sphere) = sphere else {
                 continue;
             };
             let near_start = start
@@ -109,6 +115,69 @@ pub fn draw_scene(spec: &SceneSpec, seed: u64, motion: &[&[LinkShape]]) -> Scene
         }
     }
     Scene::new(obstacles)
+}
+
+/// The axis a sphere is placed along: a capsule's segment; for a polytope, the chord from
+/// the vertex farthest from its centre to the vertex farthest from that one.
+fn axis_of(link: &LinkShape) -> (Point3<f64>, Point3<f64>) {
+    let p = match link {
+        LinkShape::Capsule(c) => return (c.a, c.b),
+        LinkShape::Polytope(p) => p,
+    };
+    let (centre, _) = p.bounding_sphere();
+    let farthest = |from: &Point3<f64>| {
+        p.model()
+            .points()
+            .iter()
+            .map(|v| p.pose() * v)
+            .fold((*from, -1.0), |(best, d), v| {
+                let dv = (v - from).norm_squared();
+                if dv > d {
+                    (v, dv)
+                } else {
+                    (best, d)
+                }
+            })
+            .0
+    };
+    let a = farthest(&centre);
+    (a, farthest(&a))
+}
+
+/// A sphere of `radius` centred on the ray `point + t·dir` (`point` inside the polytope
+/// `link`) where its signed distance to `link` is `clearance`: bisection on `t`, as the
+/// distance grows along the ray once the sphere is out. A clearance deeper than the sphere
+/// can be at `point` gives the sphere at `point`.
+fn sphere_at_clearance(
+    link: &LinkShape,
+    point: &Point3<f64>,
+    dir: &Vector3<f64>,
+    radius: f64,
+    clearance: f64,
+) -> Result<Obstacle, SceneError> {
+    let gap = |t: f64| -> Result<f64, SceneError> {
+        Ok(Obstacle::sphere(point + dir * t, radius)?.distance(link) - clearance)
+    };
+    let (centre, bound) = link
+        .as_polytope()
+        .map_or((*point, 0.0), |p| p.bounding_sphere());
+    // Beyond this the sphere is farther than `clearance` from the whole bounding sphere.
+    let (mut lo, mut hi) = (
+        0.0,
+        (point - centre).norm() + bound + radius + clearance.max(0.0) + 1e-3,
+    );
+    if gap(lo)? >= 0.0 {
+        return Obstacle::sphere(*point, radius);
+    }
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if gap(mid)? < 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Obstacle::sphere(point + dir * hi, radius)
 }
 
 /// A uniformly drawn unit vector normal to `axis` (any unit vector if `axis` is zero).
