@@ -284,6 +284,13 @@ fn the_bound_is_the_closed_form_and_never_asks_more_than_the_bounds_allow() {
     );
     // The margin gives room: the same pull with h = 1 m is under budget.
     assert_eq!(bound(-pull, 1.0, &dq), None);
+    // The room is h / T², T = |q̇_P|² / (2κ·reach) the time to rest at κ of the bounds'
+    // slowing along q̇_P (here reach: Σ|q̇_i|·0.3).
+    let stop = speed2 / (2.0 * kappa * reach);
+    let h = 0.004;
+    let with_room = budget + h / (stop * stop);
+    let b = bound(-with_room / (0.9 * 0.9), h, &dq).expect("over the budget with room");
+    assert!((b.scale - 0.9).abs() < 1e-12, "{}", b.scale);
 }
 
 fn campaign(dt: f64, seed: u64, scenes: usize) -> Campaign {

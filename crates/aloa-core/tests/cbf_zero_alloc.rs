@@ -1,14 +1,18 @@
 //! After construction, `Controller::step` under `cbf` allocates nothing: along the paper's
-//! runs (fig7 at 1 kHz with its speed rows), against a moving obstacle, and through every level (tracking relaxed, barrier
-//! relaxed), a joint brought back from beyond its limit, and NaN input.
+//! runs, a campaign run with speed rows, against a moving obstacle, and through every level
+//! (tracking relaxed, barrier relaxed), a joint brought back from beyond its limit, and NaN
+//! input.
 
 mod common;
 
+use aloa_core::campaign::{CampaignPath, CampaignSpec, SceneSpec};
 use aloa_core::{
-    scenario, Controller, ControllerSettings, Obstacle, Path, Robot, Scene, Scheme, StepStatus,
+    scenario, Campaign, Controller, ControllerSettings, LinkGeometry, Obstacle, Path, PlanarCurve,
+    Robot, Scene, Scheme, StepStatus,
 };
 use common::alloc_counter::{allocations_during, Counting};
 use nalgebra::{Point3, Vector3};
+use std::sync::Arc;
 
 #[global_allocator]
 static ALLOCATOR: Counting = Counting;
@@ -48,18 +52,35 @@ fn a_cbf_step_allocates_nothing_after_construction() {
 
 #[test]
 fn a_cbf_step_with_a_speed_row_allocates_nothing() {
-    // fig7 at 1 kHz: the speed row (scheme::speed_row) is in the QP on hundreds of steps.
+    // Campaign seed 3, scene 231 (PA10 circle, 10 ms): a link slides round two spheres and
+    // the speed row (scheme::speed_row) is in the QP on many steps.
     let robot = Robot::pa10();
-    let dt = 0.001;
-    let sc = scenario("fig7").unwrap();
-    let path = sc.path.curve();
-    let mut ctrl = Controller::new(&robot, &sc.obstacle.scene(), cbf(dt)).unwrap();
+    let dt = 0.01;
+    let campaign = Campaign::new(CampaignSpec {
+        links: LinkGeometry::segments(&robot),
+        robot: robot.clone(),
+        paths: vec![CampaignPath {
+            name: "circle".into(),
+            path: Arc::new(PlanarCurve::circle()),
+        }],
+        schemes: vec![Scheme::Cbf],
+        settings: ControllerSettings::default(),
+        dt,
+        duration: None,
+        scenes: 232,
+        seed: 3,
+        scene_spec: SceneSpec::default(),
+    })
+    .unwrap();
+    let scene = campaign.scene(231);
+    let path = PlanarCurve::circle();
+    let mut ctrl = Controller::new(&robot, &scene, cbf(dt)).unwrap();
     let mut q = robot.home().as_slice().to_vec();
     let mut dq = vec![0.0; 8];
     let start = ctrl.kinematics_at(&q).tip_position();
     let mut with_speed_row = 0;
     let count = allocations_during(|| {
-        for k in 0..10_001 {
+        for k in 0..1001 {
             let p = path.evaluate(k as f64 * dt, &start);
             ctrl.step(&q, &dq, &p.r, &p.dr, &p.ddr).unwrap();
             let qp = ctrl.last_qp();
@@ -69,9 +90,9 @@ fn a_cbf_step_with_a_speed_row_allocates_nothing() {
             aloa_core::sim::integrate(&mut q, &mut dq, ctrl.ddq(), dt);
         }
     });
-    assert_eq!(count, 0, "{count} allocations in 10 001 steps");
+    assert_eq!(count, 0, "{count} allocations in 1001 steps");
     assert!(
-        with_speed_row > 100,
+        with_speed_row > 20,
         "{with_speed_row} steps with a speed row"
     );
 }

@@ -21,19 +21,25 @@
 //! keep an inward pull up to the **budget**
 //!
 //! ```text
-//! B = (1 − κ)²·A + λ·max(h, 0),
+//! B = (1 − κ)²·A + max(h, 0) / T²,   T = |q̇_P|² / (2κ·|lo|),
 //! ```
 //!
 //! the share `1 − κ` of the authority `(1 − κ)A` that the barrier's braking leaves (the rest
-//! is for the other rows and the task), plus room that grows with the braking-aware margin
-//! `h`, so that a far pair does not slow a fast task ([`MARGIN_ROOM`], `λ = 0.3 /s²`). Its
-//! speeds may then grow by at most `s_max = √(B / −b)`.
+//! is for the other rows and the task), plus room for a pull that the joints' own braking
+//! removes before it spends the braking-aware margin `h`: `T` is the time the bounds need to
+//! bring the speeds to rest at `κ` of their strongest slowing along them (`lo`, the most
+//! negative `q̇_Pᵀddq` within the bounds), over which a pull `p` moves the pair by at most
+//! `p·T²/2`; the room keeps that under half the margin (the other half covers what the row
+//! reads a period late, below). So a far pair, or a fast-braking arm, does not slow a fast
+//! task, and a pair whose joints are fast against weak limits gets little room. Its speeds
+//! may then grow by at most `s_max = √(B / −b)`.
 //!
-//! `λ` was chosen on the campaign (PA10, dt = 10 ms, seeds 0–9, 5000 runs): with
-//! `λ = γ² = 100 /s²` the room at a few millimetres of margin already exceeds a PA10
-//! link's whole authority, and the row comes too late (a link that slid around a sphere
-//! still went 27 mm into `d_inner`); with `λ = 0` far pairs bind and 3–6% of the runs on a
-//! clear path lose the path by more than 1 mm; `λ` from 0.3 to 1 keeps both. With
+//! The room replaced a tuned constant (`λ·h` with `λ = 0.3 /s²`, chosen on the PA10
+//! campaign): on a UR5 with its meshes (acceleration limits 3 rad/s²) that room was so
+//! small against its joints' speeds that the row bound pairs 15 cm away, and 9.9% of the
+//! clear-path campaign runs lost the 1 mm tracking (1.7% with `T`); on the PA10 both keep
+//! every campaign run out of the spheres and lose the same 0.7% of the clear-path runs.
+//! With
 //! the next speeds `q̇' = q̇ + ddq·dt` and their scale along the present ones
 //! `s' = q̇_Pᵀq̇'_P / |q̇_P|²`, the row asks the sampled exponential condition
 //! `s_max − s' ≥ (1 − γ dt)(s_max − 1)`, i.e.
@@ -59,9 +65,10 @@
 //! - `A`, `h` and `∇²d` change with the configuration along the period.
 //! - An outward pull is not bounded, though it can turn inward as a link slides round an
 //!   obstacle: the speeds built up meanwhile are then slowed at rate `γ`, which can come
-//!   late (PA10 campaign, 30 000 runs at 10 ms: 20 under `d_inner`, the worst 2.4 cm
-//!   inside it, none penetrating). Bounding `|b|` instead kept 11 under `d_inner` (worst
-//!   0.6 cm inside) but lost the 1 mm tracking on 12% of the clear-path runs, not 0.7%.
+//!   late (PA10 campaign, 30 000 runs at 10 ms: 25 under `d_inner`, the worst 2.6 cm
+//!   inside it, none penetrating). Bounding `|b|` instead (with the earlier constant room)
+//!   kept 11 under `d_inner` (worst 0.6 cm inside) but lost the 1 mm tracking on 12% of the
+//!   clear-path runs, not 0.7%.
 
 use super::distance_dynamics::DistanceRate;
 use super::obstacle::SELF_PAIR_KEYS;
@@ -74,10 +81,6 @@ use nalgebra::{DVector, DVectorView};
 /// The row key of the speed row (just below the self-collision pairs' keys): one slot of
 /// the warm start, whichever pair the row is for.
 pub const SPEED_ROW_KEY: u64 = SELF_PAIR_KEYS - 1;
-
-/// `λ` (1/s²): the budget's room per metre of braking-aware margin `h` (module
-/// documentation).
-pub const MARGIN_ROOM: f64 = 0.3;
 
 /// Below this `|q̇_P|²` ((rad/s)²) a pair's joints count as still: no row.
 const STILL: f64 = 1e-12;
@@ -137,7 +140,11 @@ pub fn speed_bound(
     }
     let gamma = settings.barrier_rate;
     let spare = 1.0 - settings.brake_fraction;
-    let budget = spare * spare * authority + MARGIN_ROOM * margin.max(0.0);
+    // Room for a pull the joints' braking removes before it spends half the margin: T to
+    // rest at κ of the slowing the bounds allow, a pull p moving the pair by p·T²/2.
+    let stop = speed2 / (2.0 * settings.brake_fraction * -lo);
+    let room = 1.0 / (stop * stop);
+    let budget = spare * spare * authority + room * margin.max(0.0);
     let scale = (budget / pull).sqrt();
     // The discrete exponential condition, its rate held to 1/dt (as the barrier's `1 − γdt`
     // is held at 0): never past `s_max` in one step.
