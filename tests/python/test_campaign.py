@@ -121,3 +121,66 @@ def test_the_command_line_prints_and_saves_the_table(tmp_path, capsys) -> None:
     summary = json.loads((out / "summary.json").read_text())
     assert summary["files"][-1] == "summary.json" and not summary["interrupted"]
     assert math.isfinite(saved["table"]["cbf"]["min_distance_worst"])
+
+
+def test_a_robot_with_mesh_links_gets_its_scenes_and_checks_against_its_hulls() -> None:
+    """A UR5 loaded with its URDF meshes (convex hulls): every scene has its spheres, each
+    drawn against the hulls, and the recorded free-motion clearance is coal's distance from
+    the spheres to those hulls along MAN's obstacle-free run."""
+    import warnings
+
+    from conftest import example_robot_data
+
+    coal = pytest.importorskip("coal")  # in the [test] extra
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", aloa.UrdfWarning)  # no acceleration limits
+        robot = aloa.Robot.from_urdf(
+            example_robot_data() / "ur_description/urdf/ur5_robot.urdf", collision="urdf"
+        )
+    robot = robot.with_limits(ddq_max=np.full(robot.dof, 3.0))
+    assert robot.link_model == "urdf"
+    dt, duration = 0.05, 10.0
+    res = aloa.campaign(
+        robot, scenes=9, seed=0, schemes=("man",), dt=dt, duration=duration, progress=False
+    )
+
+    def hull(shape):
+        v = coal.StdVec_Vec3s()
+        v.extend(list(np.asarray(shape["vertices"], float)))
+        return coal.Convex.convexHull(v, False, None)
+
+    def coal_clearance(spheres, q):
+        best = math.inf
+        for shape in robot.link_shapes_at(q):
+            assert shape["kind"] == "hull"
+            h = hull(shape)
+            for *c, r in spheres:
+                req, out = coal.DistanceRequest(), coal.DistanceResult()
+                ball = coal.Transform3s(np.eye(3), np.asarray(c, float))
+                d = coal.distance(h, coal.Transform3s(), coal.Sphere(r), ball, req, out)
+                best = min(best, d - shape["radius"])
+        return best
+
+    cut_in = 0
+    for rec in res["runs"]:
+        assert 1 <= len(rec["spheres"]) <= 3, rec
+        assert coal_clearance(rec["spheres"], robot.q0) > 0.12 - 1e-6  # the clear start
+        free = aloa.simulate(
+            robot, aloa.Scene([]), path=rec["path"], scheme="man", dt=dt, duration=duration
+        )
+        along = min(coal_clearance(rec["spheres"], q) for q in free.q)
+        # Each sphere sits at its drawn clearance (at most 11 cm) from one sampled state.
+        assert along <= 0.11 + 1e-6, rec
+        if along > 1e-4:  # coal's distance is exact out of contact
+            assert along == pytest.approx(rec["free_clearance"], abs=1e-6), rec
+        else:
+            cut_in += 1
+            assert rec["free_clearance"] < 1e-4, rec
+    assert cut_in >= 1  # some scenes cut into the motion, as on a capsule robot
+
+
+def test_scenes_left_without_a_sphere_are_named() -> None:
+    # A start clearance no sphere near the motion can keep: every draw is dropped.
+    with pytest.warns(UserWarning, match=r"2 of 2 scenes have no sphere \(scenes 0, 1\)"):
+        res = aloa.campaign(ROBOT, scenes=2, schemes=("man",), start_clearance=5.0, progress=False)
+    assert all(not r["spheres"] and r["free_clearance"] == math.inf for r in res["runs"])

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import sys
 import time
+import warnings
 from collections.abc import Sequence
 from typing import Any
 
@@ -178,10 +179,26 @@ def campaign(
             raise ValueError(f"batch: expected a count >= 1, got {batch!r}")
         from ._campaign_ray import run_on_ray
 
-        return run_on_ray(robot, ray, batch, callback, kwargs)
+        return _warn_of_empty_scenes(run_on_ray(robot, ray, batch, callback, kwargs))
     if batch is not None:
         raise ValueError("batch: only a campaign on Ray (ray=...) runs in batches")
-    return run_campaign(robot, progress=callback, workers=workers, **kwargs)
+    return _warn_of_empty_scenes(run_campaign(robot, progress=callback, workers=workers, **kwargs))
+
+
+def _warn_of_empty_scenes(result: dict[str, Any]) -> dict[str, Any]:
+    """Says so when some scenes got no sphere (every draw came within ``start_clearance`` of
+    the start: a free motion that hardly leaves it), as their runs measure nothing."""
+    empty = sorted({r["scene"] for r in result["runs"] if not r["spheres"]})
+    if empty:
+        shown = ", ".join(map(str, empty[:10])) + (", ..." if len(empty) > 10 else "")
+        warnings.warn(
+            f"{len(empty)} of {result['scenes']} scenes have no sphere (scenes {shown}): "
+            "every sphere drawn near the free motion came within start_clearance of the "
+            "start, so the free motion hardly leaves it (a singular or blocked start?); "
+            "their runs count as clear",
+            stacklevel=3,
+        )
+    return result
 
 
 def _workers(workers: Any) -> int:
