@@ -187,7 +187,7 @@ def campaign(
 
 def _warn_of_empty_scenes(result: dict[str, Any]) -> dict[str, Any]:
     """Says so when some scenes got no sphere (every draw came within ``start_clearance`` of
-    the start: a free motion that hardly leaves it), as their runs measure nothing."""
+    the start: a free motion that hardly leaves it), as their runs meet no obstacle."""
     empty = sorted({r["scene"] for r in result["runs"] if not r["spheres"]})
     if empty:
         shown = ", ".join(map(str, empty[:10])) + (", ..." if len(empty) > 10 else "")
@@ -195,7 +195,7 @@ def _warn_of_empty_scenes(result: dict[str, Any]) -> dict[str, Any]:
             f"{len(empty)} of {result['scenes']} scenes have no sphere (scenes {shown}): "
             "every sphere drawn near the free motion came within start_clearance of the "
             "start, so the free motion hardly leaves it (a singular or blocked start?); "
-            "their runs count as clear",
+            "their runs meet no obstacle",
             stacklevel=3,
         )
     return result
