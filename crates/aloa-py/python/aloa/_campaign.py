@@ -81,6 +81,11 @@ def campaign(
 
     ``dt``: the control period (default 0.01 s; 1 ms with ``physics``).
 
+    The runs check the robot's own link shapes (``robot.link_model``: the paper's segments,
+    or its URDF collision geometry with ``collision="urdf"``, self pairs included), and the
+    spheres are drawn against them. A scene whose every sphere came within
+    ``start_clearance`` of the start is left empty, with a warning.
+
     ``physics="mujoco"`` (needs ``aloa[mujoco]``) judges the same scenes with MuJoCo, on
     the arm's meshes and on its physics: :func:`aloa.mujoco.campaign` with ``arm`` (an
     ``aloa.mujoco.Arm`` or a name: ``"panda"``, ``"ur5e"``, ``"iiwa14"``; ``robot`` may be
