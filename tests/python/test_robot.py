@@ -137,3 +137,16 @@ def test_outputs_are_fresh_float64_arrays(pa10, method):
     assert a.dtype == np.float64
     a[...] = 7.0
     assert not np.shares_memory(a, b) and (b != 7.0).any()
+
+
+def test_a_number_sets_a_limit_of_every_joint():
+    panda = aloa.Robot.panda()
+    one = panda.with_limits(ddq_max=3.0, dq_max=2)
+    full = panda.with_limits(ddq_max=np.full(panda.dof, 3.0), dq_max=np.full(panda.dof, 2.0))
+    for name in ("ddq_min", "ddq_max", "dq_min", "dq_max"):
+        np.testing.assert_array_equal(getattr(one, name), getattr(full, name))
+    np.testing.assert_array_equal(one.ddq_min, np.full(panda.dof, -3.0))
+    with pytest.raises(ValueError, match="ddq_max"):
+        panda.with_limits(ddq_max=float("nan"))
+    with pytest.raises(ValueError, match="ddq_max"):
+        panda.with_limits(ddq_max=True)

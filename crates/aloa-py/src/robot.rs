@@ -17,7 +17,7 @@ use nalgebra::{DVector, Isometry3, Matrix3xX, Translation3};
 use numpy::ndarray::Array3;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
-use pyo3::types::{PyBytes, PyDict};
+use pyo3::types::{PyBool, PyBytes, PyDict, PyFloat, PyInt, PyList};
 use std::path::PathBuf;
 
 /// A frame argument: a 3-vector (a point: translation only) or a 4×4 homogeneous transform.
@@ -509,9 +509,9 @@ impl PyRobot {
         })
     }
 
-    /// The same robot with some limits replaced (each a `(dof,)` array; `dq_max` alone
-    /// sets `dq_min = -dq_max`, likewise `ddq_max`). The home is clamped into the new
-    /// position limits.
+    /// The same robot with some limits replaced (each a `(dof,)` array, or a number for
+    /// every joint; `dq_max` alone sets `dq_min = -dq_max`, likewise `ddq_max`). The home is
+    /// clamped into the new position limits.
     #[pyo3(signature = (*, q_min=None, q_max=None, dq_min=None, dq_max=None, ddq_min=None, ddq_max=None))]
     #[allow(clippy::too_many_arguments)]
     fn with_limits(
@@ -523,9 +523,18 @@ impl PyRobot {
         ddq_min: Option<&Bound<'_, PyAny>>,
         ddq_max: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let n = Some(self.inner.dof());
-        let read = |v: Option<&Bound<'_, PyAny>>, name: &str| {
-            v.map(|v| vector(v, name, n, Finite::AllowInf)).transpose()
+        let dof = self.inner.dof();
+        let n = Some(dof);
+        // A number sets that limit of every joint (what `ddq_max=3.0` means to a user).
+        let read = |v: Option<&Bound<'_, PyAny>>, name: &str| -> PyResult<Option<Vec<f64>>> {
+            let Some(v) = v else { return Ok(None) };
+            if (v.is_instance_of::<PyFloat>() || v.is_instance_of::<PyInt>())
+                && !v.is_instance_of::<PyBool>()
+            {
+                let each = PyList::new(v.py(), std::iter::repeat_n(v, dof))?;
+                return vector(each.as_any(), name, n, Finite::AllowInf).map(Some);
+            }
+            vector(v, name, n, Finite::AllowInf).map(Some)
         };
         let update = LimitsUpdate {
             q_min: read(q_min, "q_min")?,

@@ -189,14 +189,15 @@ class Robot:
     def with_limits(
         self,
         *,
-        q_min: npt.ArrayLike | None = None,
-        q_max: npt.ArrayLike | None = None,
-        dq_min: npt.ArrayLike | None = None,
-        dq_max: npt.ArrayLike | None = None,
-        ddq_min: npt.ArrayLike | None = None,
-        ddq_max: npt.ArrayLike | None = None,
+        q_min: npt.ArrayLike | float | None = None,
+        q_max: npt.ArrayLike | float | None = None,
+        dq_min: npt.ArrayLike | float | None = None,
+        dq_max: npt.ArrayLike | float | None = None,
+        ddq_min: npt.ArrayLike | float | None = None,
+        ddq_max: npt.ArrayLike | float | None = None,
     ) -> Robot:
-        """A copy with some limits replaced; dq_max / ddq_max alone are symmetric."""
+        """A copy with some limits replaced ((dof,) each, or a number for every joint);
+        dq_max / ddq_max alone are symmetric."""
     def with_home(self, q: npt.ArrayLike) -> Robot: ...
     def with_base_pose(self, pose: npt.ArrayLike) -> Robot:
         """A copy placed in the world: the base link frame's pose, (3,) or 4x4."""
