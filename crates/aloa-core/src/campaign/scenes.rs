@@ -98,9 +98,14 @@ pub fn draw_scene(spec: &SceneSpec, seed: u64, motion: &[&[LinkShape]]) -> Scene
             let dir = normal_direction(&mut rng, &(b - a));
             let radius = rng.uniform(spec.radius.0, spec.radius.1);
             let clearance = rng.uniform(spec.clearance.0, spec.clearance.1);
-            let sphere = match link.as_capsule() {
-                Some(c) => Obstacle::sphere(point + dir * (radius + c.radius + clearance), radius),
-                None => sphere_at_clearance(link, &point, &dir, radius, clearance),
+            let sphere = match link {
+                LinkShape::Capsule(c) => {
+                    Obstacle::sphere(point + dir * (radius + c.radius + clearance), radius)
+                }
+                LinkShape::Polytope(p) => {
+                    let ray = (point, dir);
+                    sphere_at_clearance(link, p.bounding_sphere(), ray, radius, clearance)
+                }
             };
             let Ok(sphere) = sphere else {
                 continue;
@@ -145,29 +150,26 @@ fn axis_of(link: &LinkShape) -> (Point3<f64>, Point3<f64>) {
 }
 
 /// A sphere of `radius` centred on the ray `point + t·dir` (`point` inside the polytope
-/// `link`) where its signed distance to `link` is `clearance`: bisection on `t`, as the
-/// distance grows along the ray once the sphere is out. A clearance deeper than the sphere
-/// can be at `point` gives the sphere at `point`.
+/// `link`, whose bounding sphere is `(centre, bound)`) where its signed distance to `link`
+/// is `clearance`: bisection on `t`, as the distance grows along the ray once the sphere is
+/// out. A clearance deeper than the sphere can be at `point` gives the sphere at `point`.
 fn sphere_at_clearance(
     link: &LinkShape,
-    point: &Point3<f64>,
-    dir: &Vector3<f64>,
+    (centre, bound): (Point3<f64>, f64),
+    (point, dir): (Point3<f64>, Vector3<f64>),
     radius: f64,
     clearance: f64,
 ) -> Result<Obstacle, SceneError> {
     let gap = |t: f64| -> Result<f64, SceneError> {
         Ok(Obstacle::sphere(point + dir * t, radius)?.distance(link) - clearance)
     };
-    let (centre, bound) = link
-        .as_polytope()
-        .map_or((*point, 0.0), |p| p.bounding_sphere());
     // Beyond this the sphere is farther than `clearance` from the whole bounding sphere.
     let (mut lo, mut hi) = (
         0.0,
         (point - centre).norm() + bound + radius + clearance.max(0.0) + 1e-3,
     );
     if gap(lo)? >= 0.0 {
-        return Obstacle::sphere(*point, radius);
+        return Obstacle::sphere(point, radius);
     }
     for _ in 0..60 {
         let mid = 0.5 * (lo + hi);
