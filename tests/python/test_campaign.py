@@ -6,12 +6,14 @@ from __future__ import annotations
 
 import json
 import math
+import warnings
 
 import numpy as np
 import pytest
 
 import aloa
 from aloa import cli
+from conftest import example_robot_data
 
 ROBOT = aloa.Robot.pa10()
 
@@ -127,10 +129,6 @@ def test_a_robot_with_mesh_links_gets_its_scenes_and_checks_against_its_hulls() 
     """A UR5 loaded with its URDF meshes (convex hulls): every scene has its spheres, each
     drawn against the hulls, and the recorded free-motion clearance is coal's distance from
     the spheres to those hulls along MAN's obstacle-free run."""
-    import warnings
-
-    from conftest import example_robot_data
-
     coal = pytest.importorskip("coal")  # in the [test] extra
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", aloa.UrdfWarning)  # no acceleration limits

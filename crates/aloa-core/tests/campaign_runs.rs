@@ -3,38 +3,17 @@
 //! counts its runs' records, and `cbf` never penetrates nor breaks a limit on a few scenes
 //! per path (the README's campaign has the full numbers).
 
-use aloa_core::campaign::{CampaignPath, CampaignSpec, SceneSpec};
+mod common;
+
+use aloa_core::campaign::{CampaignSpec, SceneSpec};
 use aloa_core::distance::ObstacleShape;
 use aloa_core::placement::placed;
 use aloa_core::sim::LIMIT_TOLERANCE;
-use aloa_core::{
-    Campaign, ControllerSettings, KinematicsData, LinkGeometry, PlanarCurve, Robot, Scheme,
-};
+use aloa_core::{Campaign, KinematicsData, LinkGeometry, Robot, Scheme};
 use nalgebra::DVector;
-use std::sync::Arc;
 
 fn spec(scenes: usize, seed: u64) -> CampaignSpec {
-    let robot = Robot::pa10();
-    let curve = |name: &str, c: PlanarCurve| CampaignPath {
-        name: name.into(),
-        path: Arc::new(c),
-    };
-    CampaignSpec {
-        links: LinkGeometry::segments(&robot),
-        robot,
-        paths: vec![
-            curve("circle", PlanarCurve::circle()),
-            curve("tricuspid", PlanarCurve::tricuspid()),
-            curve("rhodonea", PlanarCurve::rhodonea()),
-        ],
-        schemes: vec![Scheme::Cbf, Scheme::Aloa],
-        settings: ControllerSettings::default(),
-        dt: 0.01,
-        duration: None,
-        scenes,
-        seed,
-        scene_spec: SceneSpec::default(),
-    }
+    common::campaigns::pa10_paper_paths(vec![Scheme::Cbf, Scheme::Aloa], 0.01, seed, scenes)
 }
 
 #[test]

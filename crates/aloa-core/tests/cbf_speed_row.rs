@@ -13,11 +13,10 @@
 
 mod common;
 
-use aloa_core::campaign::{Campaign, CampaignPath, CampaignSpec, SceneSpec};
+use aloa_core::campaign::Campaign;
 use aloa_core::distance::{contact_features, contact_features_link_link, contact_link_link};
 use aloa_core::distance::{Obstacle, Scene};
 use aloa_core::kinematics::forward_kinematics;
-use aloa_core::path::PlanarCurve;
 use aloa_core::placement::placed;
 use aloa_core::scheme::distance_dynamics::{
     distance_dynamics, link_pair_distance_dynamics, DistanceRate,
@@ -30,7 +29,6 @@ use aloa_core::{
 };
 use common::Rng;
 use nalgebra::{DVector, Isometry3, Matrix3xX, Translation3, UnitQuaternion, Vector3};
-use std::sync::Arc;
 
 /// Speeds `w`: those of `dq` on the variables of joints `first..end` times `s`, any other
 /// variable's speed drawn anew.
@@ -294,27 +292,12 @@ fn the_bound_is_the_closed_form_and_never_asks_more_than_the_bounds_allow() {
 }
 
 fn campaign(dt: f64, seed: u64, scenes: usize) -> Campaign {
-    let robot = Robot::pa10();
-    let curve = |name: &str, c: PlanarCurve| CampaignPath {
-        name: name.into(),
-        path: Arc::new(c),
-    };
-    Campaign::new(CampaignSpec {
-        links: LinkGeometry::segments(&robot),
-        robot,
-        paths: vec![
-            curve("circle", PlanarCurve::circle()),
-            curve("tricuspid", PlanarCurve::tricuspid()),
-            curve("rhodonea", PlanarCurve::rhodonea()),
-        ],
-        schemes: vec![Scheme::Cbf],
-        settings: ControllerSettings::default(),
+    Campaign::new(common::campaigns::pa10_paper_paths(
+        vec![Scheme::Cbf],
         dt,
-        duration: None,
-        scenes,
         seed,
-        scene_spec: SceneSpec::default(),
-    })
+        scenes,
+    ))
     .unwrap()
 }
 

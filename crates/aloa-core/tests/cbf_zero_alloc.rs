@@ -5,14 +5,12 @@
 
 mod common;
 
-use aloa_core::campaign::{CampaignPath, CampaignSpec, SceneSpec};
 use aloa_core::{
-    scenario, Campaign, Controller, ControllerSettings, LinkGeometry, Obstacle, Path, PlanarCurve,
-    Robot, Scene, Scheme, StepStatus,
+    scenario, Campaign, Controller, ControllerSettings, Obstacle, Path, PlanarCurve, Robot, Scene,
+    Scheme, StepStatus,
 };
 use common::alloc_counter::{allocations_during, Counting};
 use nalgebra::{Point3, Vector3};
-use std::sync::Arc;
 
 #[global_allocator]
 static ALLOCATOR: Counting = Counting;
@@ -56,22 +54,8 @@ fn a_cbf_step_with_a_speed_row_allocates_nothing() {
     // the speed row (scheme::speed_row) is in the QP on many steps.
     let robot = Robot::pa10();
     let dt = 0.01;
-    let campaign = Campaign::new(CampaignSpec {
-        links: LinkGeometry::segments(&robot),
-        robot: robot.clone(),
-        paths: vec![CampaignPath {
-            name: "circle".into(),
-            path: Arc::new(PlanarCurve::circle()),
-        }],
-        schemes: vec![Scheme::Cbf],
-        settings: ControllerSettings::default(),
-        dt,
-        duration: None,
-        scenes: 232,
-        seed: 3,
-        scene_spec: SceneSpec::default(),
-    })
-    .unwrap();
+    let spec = common::campaigns::pa10_paper_paths(vec![Scheme::Cbf], dt, 3, 232);
+    let campaign = Campaign::new(spec).unwrap();
     let scene = campaign.scene(231);
     let path = PlanarCurve::circle();
     let mut ctrl = Controller::new(&robot, &scene, cbf(dt)).unwrap();

@@ -6,6 +6,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod alloc_counter;
+pub mod campaigns;
 pub mod exact_kkt;
 pub mod geometry;
 pub mod kinematics_fd;
