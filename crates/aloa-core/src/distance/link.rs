@@ -153,10 +153,7 @@ impl LinkShape {
             },
             Self::Polytope(p) => {
                 let (center, radius) = p.bounding_sphere();
-                let vertices = p.model().points().iter().map(|v| p.pose() * v);
-                let shape_box = vertices
-                    .fold(Aabb::EMPTY, |b, v| b.merged(&Aabb::point(&v)))
-                    .loosened(p.total_radius());
+                let shape_box = p.vertex_box().loosened(p.total_radius());
                 LinkBound {
                     a: center,
                     b: center,

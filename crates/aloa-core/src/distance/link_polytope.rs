@@ -17,11 +17,13 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::shape::{ConvexPolyhedron, Cuboid};
 
+use super::aabb::Aabb;
 use super::convert::{
     point_from_glam, point_to_glam, pose_to_glam, vector_from_glam, vector_to_glam,
 };
 use super::error::SceneError;
 pub(crate) use super::hull_vertices::HullVertices;
+use super::placed_axes::{Features, PlacedAxes};
 use super::polytope_features::{box_features, box_triangles, EdgeAxis, Plane, SatAxes};
 use crate::geometry::hull::{convex_hull, simplify, FlatHull, Hull, HullError, SolidHull};
 
@@ -62,29 +64,6 @@ pub struct ConvexModel {
 impl PartialEq for ConvexModel {
     fn eq(&self, other: &Self) -> bool {
         self.points == other.points
-    }
-}
-
-/// A polytope's supporting planes, edges and boundary triangles (see [`SatAxes`]).
-#[derive(Debug, Clone, Default)]
-struct Features {
-    planes: Vec<Plane>,
-    edges: Vec<EdgeAxis>,
-    triangles: Vec<[Point3<f64>; 3]>,
-}
-
-impl Features {
-    /// Rewrites `self` (of the same sizes) as `model` moved by `pose`.
-    fn place(&mut self, model: &Features, pose: &Isometry3<f64>) {
-        for (w, l) in self.planes.iter_mut().zip(&model.planes) {
-            *w = l.transformed(pose);
-        }
-        for (w, l) in self.edges.iter_mut().zip(&model.edges) {
-            *w = l.transformed(pose);
-        }
-        for (w, l) in self.triangles.iter_mut().zip(&model.triangles) {
-            *w = l.map(|p| pose * p);
-        }
     }
 }
 
@@ -177,9 +156,12 @@ pub struct LinkPolytope {
     /// All points within `radius` of the polytope belong to the link (0: the polytope).
     radius: f64,
     parry_pose: Pose,
-    /// The model's edge directions rotated by `pose`, and its features moved by it.
-    edges: Vec<Vector3<f64>>,
-    features: Features,
+    /// The model's edge directions and features moved by `pose`, when a query needs them
+    /// (boxed: a link shape stays small; made once, rewritten in place).
+    axes: Box<PlacedAxes>,
+    /// The box of the vertices moved by `pose` (the broad phase asks for it per link and
+    /// per self pair: made once per placement).
+    vertex_box: Aabb,
 }
 
 impl PartialEq for LinkPolytope {
@@ -190,6 +172,14 @@ impl PartialEq for LinkPolytope {
     }
 }
 
+/// The box of `model`'s vertices moved by `pose`.
+fn vertex_box(model: &ConvexModel, pose: &Isometry3<f64>) -> Aabb {
+    model
+        .points
+        .iter()
+        .fold(Aabb::EMPTY, |b, v| b.merged(&Aabb::point(&(pose * v))))
+}
+
 fn finite(p: &Point3<f64>) -> bool {
     p.coords.iter().all(|x| x.is_finite())
 }
@@ -197,23 +187,13 @@ fn finite(p: &Point3<f64>) -> bool {
 impl LinkPolytope {
     fn new(model: ConvexModel, pose: Isometry3<f64>) -> Self {
         let model = Arc::new(model);
-        let mut out = Self {
-            edges: model.edges.clone(),
-            features: model.features.clone(),
+        Self {
+            axes: Box::default(),
+            vertex_box: vertex_box(&model, &pose),
             parry_pose: pose_to_glam(&pose),
             pose,
             radius: 0.0,
             model,
-        };
-        out.rotate_axes();
-        out
-    }
-
-    fn rotate_axes(&mut self) {
-        let r = self.pose.rotation;
-        self.features.place(&self.model.features, &self.pose);
-        for (w, l) in self.edges.iter_mut().zip(&self.model.edges) {
-            *w = r * l;
         }
     }
 
@@ -393,7 +373,8 @@ impl LinkPolytope {
         out.pose = pose * self.pose;
         out.parry_pose = pose_to_glam(&out.pose);
         out.radius = self.radius;
-        out.rotate_axes();
+        out.axes.reset();
+        out.vertex_box = vertex_box(&out.model, &out.pose);
     }
 
     /// The radius around the polytope (0 unless set by [`with_radius`](Self::with_radius)),
@@ -457,6 +438,11 @@ impl LinkPolytope {
             && self.model.radius + self.radius <= super::MAX_COORDINATE
     }
 
+    /// The box of the vertices in this description's frame (the radius not added).
+    pub(crate) fn vertex_box(&self) -> &Aabb {
+        &self.vertex_box
+    }
+
     /// The bounding sphere in this description's frame: centre (inside the polytope) and
     /// radius (the grown radius included).
     pub fn bounding_sphere(&self) -> (Point3<f64>, f64) {
@@ -475,13 +461,11 @@ impl LinkPolytope {
         &self.parry_pose
     }
 
+    /// The separating axes and boundary triangles at the current pose: moved there by the
+    /// first call after a placement ([`PlacedAxes`]).
     pub(crate) fn axes(&self) -> SatAxes<'_> {
-        SatAxes {
-            planes: &self.features.planes,
-            edges: &self.features.edges,
-            triangles: &self.features.triangles,
-            edge_dirs: &self.edges,
-        }
+        self.axes
+            .get(&self.model.features, &self.model.edges, &self.pose)
     }
 
     pub(crate) fn kind(&self) -> &PolytopeKind {

@@ -66,6 +66,7 @@ mod motion;
 mod obstacle;
 mod obstacle_geometry;
 mod pair;
+mod placed_axes;
 mod polytope_features;
 mod proximity;
 pub mod query;

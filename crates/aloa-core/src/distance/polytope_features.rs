@@ -71,6 +71,27 @@ pub(crate) struct SatAxes<'a> {
     pub edge_dirs: &'a [Vector3<f64>],
 }
 
+/// Where a query finds a polytope's [`SatAxes`]: placed already (an obstacle's, fixed
+/// until it moves), or a link polytope's, moved to its pose by the first query that reads
+/// them ([`PlacedAxes`](super::placed_axes::PlacedAxes)): a query that ends with GJK never
+/// asks.
+#[derive(Clone, Copy)]
+pub(crate) enum AxesSource<'a> {
+    Placed(SatAxes<'a>),
+    Link(&'a super::link_polytope::LinkPolytope),
+}
+
+impl<'a> AxesSource<'a> {
+    /// The axes, placing a link's now if they are not yet.
+    #[inline]
+    pub fn get(self) -> SatAxes<'a> {
+        match self {
+            Self::Placed(axes) => axes,
+            Self::Link(link) => link.axes(),
+        }
+    }
+}
+
 /// The 12 boundary triangles of a box of `half_extents` centred at its frame's origin.
 pub(crate) fn box_triangles(h: &Vector3<f64>) -> [[Point3<f64>; 3]; 12] {
     let corner = |k: usize| {

@@ -23,7 +23,7 @@ use crate::distance::convert::{
     point_from_glam, point_to_glam, pose_to_glam, vector_from_glam, vector_to_glam,
 };
 use crate::distance::link::Capsule;
-use crate::distance::polytope_features::{box_features, box_triangles, SatAxes};
+use crate::distance::polytope_features::{box_features, box_triangles, AxesSource, SatAxes};
 use crate::distance::proximity::{fallback_normal, Proximity, DEGENERATE_DISTANCE};
 
 /// Link capsule against an oriented box.
@@ -64,7 +64,7 @@ pub fn contact_capsule_cuboid(
         &cuboid,
         &pose_to_glam(pose),
         (&Point3::from(pose.translation.vector), half_extents.norm()),
-        sat,
+        AxesSource::Placed(sat),
     )
 }
 
@@ -97,7 +97,7 @@ pub(crate) fn contact_capsule_polytope<G: SupportMap + ?Sized>(
     shape: &G,
     pose: &Pose,
     bound: (&Point3<f64>, f64),
-    axes: SatAxes<'_>,
+    axes: AxesSource<'_>,
 ) -> Proximity {
     let (center, radius) = bound;
     let size = radius.max((link.b - link.a).norm());
@@ -127,7 +127,7 @@ pub(crate) fn contact_capsule_polytope<G: SupportMap + ?Sized>(
             if d0 > DEGENERATE_DISTANCE && !separation_certified(link, shape, pose, &c, &o, size) {
                 // GJK's simplex degenerated (features far smaller than the shapes): the
                 // exact distance to the boundary triangles instead.
-                (c, o) = nearest_triangle_points(link, axes.triangles).unwrap_or((c, o));
+                (c, o) = nearest_triangle_points(link, axes.get().triangles).unwrap_or((c, o));
                 d0 = (c - o).norm();
             }
             let diff = c - o;
@@ -139,14 +139,14 @@ pub(crate) fn contact_capsule_polytope<G: SupportMap + ?Sized>(
                 if (n.norm_squared() - 1.0).abs() < 1e-6 {
                     with_radius(c, o, d0, n.normalize(), link.radius)
                 } else {
-                    penetration_sat(link, shape, pose, center, axes)
+                    penetration_sat(link, shape, pose, center, axes.get())
                 }
             }
         }
         // The axis touches or enters the polytope; `NoIntersection` / `Proximity` cannot
         // occur with `max_dist = f64::MAX` and `exact_dist = true`.
         GJKResult::Intersection | GJKResult::NoIntersection(_) | GJKResult::Proximity(_) => {
-            penetration_sat(link, shape, pose, center, axes)
+            penetration_sat(link, shape, pose, center, axes.get())
         }
     }
 }

@@ -17,6 +17,7 @@ use super::contact_polytope_capsule::{grown, polytope_around};
 use super::contact_polytope_polytope::{contact_link_polytope_placed, with_placed_link};
 use crate::distance::link::{Capsule, LinkShape};
 use crate::distance::link_polytope::{LinkPolytope, PolytopeKind};
+use crate::distance::polytope_features::AxesSource;
 use crate::distance::proximity::Proximity;
 
 /// Signed distance between two link shapes, with witnesses (module documentation).
@@ -63,7 +64,7 @@ pub fn distance_link_link(link: &LinkShape, other: &LinkShape) -> f64 {
 fn capsule_polytope(a: &Capsule, b: &LinkPolytope) -> Proximity {
     let center = b.pose() * b.model_center();
     let bound = (&center, b.bounding_sphere().1);
-    let (pose, axes) = (b.parry_pose(), b.axes());
+    let (pose, axes) = (b.parry_pose(), AxesSource::Link(b));
     match b.kind() {
         PolytopeKind::Cuboid(s) => contact_capsule_polytope(a, s, pose, bound, axes),
         PolytopeKind::Polyhedron(s) => contact_capsule_polytope(a, s, pose, bound, axes),

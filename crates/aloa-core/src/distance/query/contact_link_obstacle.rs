@@ -16,6 +16,7 @@ use crate::distance::link::{Capsule, LinkShape};
 use crate::distance::link_polytope::LinkPolytope;
 use crate::distance::obstacle::Obstacle;
 use crate::distance::obstacle_geometry::{Geometry, PolytopeShape};
+use crate::distance::polytope_features::AxesSource;
 use crate::distance::proximity::Proximity;
 
 use nalgebra::Vector3;
@@ -93,7 +94,11 @@ impl Obstacle {
                 contact_polytope_cylinder(link, cylinder, &self.parry_pose)
             }
             Geometry::Polytope(poly) => {
-                let (pose, center, axes) = (&self.parry_pose, self.bound_world, poly.axes());
+                let (pose, center, axes) = (
+                    &self.parry_pose,
+                    self.bound_world,
+                    AxesSource::Placed(poly.axes()),
+                );
                 match &poly.shape {
                     PolytopeShape::Cuboid(shape) => contact_link_polytope_placed(
                         link,
@@ -136,7 +141,7 @@ impl Obstacle {
             Geometry::Cloud(_) => unreachable!("`contact` measures a point cloud itself"),
             Geometry::Cylinder(cylinder) => contact_capsule_cylinder(link, cylinder),
             Geometry::Polytope(poly) => {
-                let (pose, axes) = (&self.parry_pose, poly.axes());
+                let (pose, axes) = (&self.parry_pose, AxesSource::Placed(poly.axes()));
                 let (center, radius) = (&self.bound_world, self.bound_radius);
                 match &poly.shape {
                     PolytopeShape::Cuboid(s) => {

@@ -6,6 +6,7 @@ use super::contact_capsule_polytope::contact_capsule_polytope;
 use super::contact_polytope_polytope::swapped;
 use crate::distance::link::Capsule;
 use crate::distance::link_polytope::{LinkPolytope, PolytopeKind};
+use crate::distance::polytope_features::AxesSource;
 use crate::distance::proximity::Proximity;
 use nalgebra::Point3;
 
@@ -14,7 +15,7 @@ use nalgebra::Point3;
 pub(crate) fn polytope_around(link: &LinkPolytope, core: &Capsule) -> Proximity {
     let center = link.pose() * link.model_center();
     let bound = (&center, link.bounding_sphere().1);
-    let (pose, axes) = (link.parry_pose(), link.axes());
+    let (pose, axes) = (link.parry_pose(), AxesSource::Link(link));
     let p = match link.kind() {
         PolytopeKind::Cuboid(s) => contact_capsule_polytope(core, s, pose, bound, axes),
         PolytopeKind::Polyhedron(s) => contact_capsule_polytope(core, s, pose, bound, axes),

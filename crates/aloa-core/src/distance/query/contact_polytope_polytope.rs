@@ -20,7 +20,7 @@ use parry3d_f64::shape::SupportMap;
 use crate::distance::convert::{point_from_glam, vector_to_glam};
 use crate::distance::hull_vertices::HullVertices;
 use crate::distance::link_polytope::LinkPolytope;
-use crate::distance::polytope_features::SatAxes;
+use crate::distance::polytope_features::AxesSource;
 use crate::distance::proximity::{Proximity, DEGENERATE_DISTANCE};
 
 /// Most edge–edge axes tried in a penetration query.
@@ -33,7 +33,8 @@ pub(crate) struct PlacedPolytope<'a, G: SupportMap + ?Sized> {
     pub shape: &'a G,
     pub pose: &'a Pose,
     pub center: Point3<f64>,
-    pub axes: SatAxes<'a>,
+    /// Its candidate separating axes (read only once the two overlap).
+    pub axes: AxesSource<'a>,
 }
 
 fn support<G: SupportMap + ?Sized>(p: &PlacedPolytope<'_, G>, dir: &Vector3<f64>) -> Point3<f64> {
@@ -149,7 +150,7 @@ macro_rules! with_placed_link {
         let (pose, center, axes) = (
             link.parry_pose(),
             link.pose() * link.model_center(),
-            link.axes(),
+            $crate::distance::polytope_features::AxesSource::Link(link),
         );
         use $crate::distance::link_polytope::PolytopeKind;
         use $crate::distance::query::contact_polytope_polytope::PlacedPolytope;
@@ -209,6 +210,7 @@ where
     G1: SupportMap + Extent + ?Sized,
     G2: SupportMap + Extent + ?Sized,
 {
+    let (link_axes, obstacle_axes) = (link.axes.get(), obstacle.axes.get());
     let mut best = (f64::INFINITY, Vector3::zeros());
     let mut consider = |n: Vector3<f64>| {
         let (link_lo, link_hi) = link.shape.extent(link.pose, &n);
@@ -221,12 +223,12 @@ where
         }
     };
     // Face normals: the supporting planes' (unit) normals.
-    for plane in link.axes.planes.iter().chain(obstacle.axes.planes) {
+    for plane in link_axes.planes.iter().chain(obstacle_axes.planes) {
         consider(plane.normal);
     }
-    if link.axes.edge_dirs.len() * obstacle.axes.edge_dirs.len() <= MAX_EDGE_PAIRS {
-        for e1 in link.axes.edge_dirs {
-            for e2 in obstacle.axes.edge_dirs {
+    if link_axes.edge_dirs.len() * obstacle_axes.edge_dirs.len() <= MAX_EDGE_PAIRS {
+        for e1 in link_axes.edge_dirs {
+            for e2 in obstacle_axes.edge_dirs {
                 let c = e1.cross(e2);
                 let cc = c.norm_squared();
                 if cc > 1e-12 * e1.norm_squared() * e2.norm_squared() && cc > 0.0 {
