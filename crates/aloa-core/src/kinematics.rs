@@ -55,6 +55,17 @@ pub struct KinematicsData {
 }
 
 impl KinematicsData {
+    /// The world axis (unit) of each chain joint, as of the last update.
+    pub fn joint_axes(&self) -> &[Vector3<f64>] {
+        &self.axes
+    }
+
+    /// A world point on each chain joint's axis (its frame's origin), as of the last
+    /// update.
+    pub fn joint_axis_points(&self) -> &[Vector3<f64>] {
+        &self.axis_points
+    }
+
     /// Allocates every buffer for `robot`.
     pub fn new(robot: &Robot) -> Self {
         let n = robot.n_bodies();

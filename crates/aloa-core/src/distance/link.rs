@@ -164,6 +164,18 @@ impl LinkShape {
         }
     }
 
+    /// A capsule containing the shape: `(a, b, radius)`, the capsule itself or a
+    /// polytope's bounding sphere (`a = b`, its centre).
+    pub fn bounding_capsule(&self) -> (Point3<f64>, Point3<f64>, f64) {
+        match self {
+            Self::Capsule(c) => (c.a, c.b, c.radius),
+            Self::Polytope(p) => {
+                let (center, radius) = p.bounding_sphere();
+                (center, center, radius)
+            }
+        }
+    }
+
     /// A point of the shape (the capsule's first end, the polytope's centre).
     pub(crate) fn bounding_point(&self) -> Point3<f64> {
         match self {

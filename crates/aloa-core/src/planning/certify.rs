@@ -6,7 +6,10 @@
 //! distance to anything fixed is at least `max(d_k(a) − λ_k τ, d_k(b) − λ_k (1 − τ))` at
 //! the fraction `τ` of the way, hence at least `(d_k(a) + d_k(b) − λ_k) / 2` everywhere on
 //! it (Schwarzer, Saha & Latombe 2005). A self-collision pair `(k, l)` moves apart or
-//! together by at most `λ_k + λ_l`. The sub-segment is certified when every link's bound
+//! together by at most what the joints after the lower of their bodies move them
+//! ([`SweptRadii::relative_displacement_bound`]; at most `λ_k + λ_l`). Both take each
+//! joint's radius at the piece's ends where that is smaller than the configuration-free one
+//! ([`SweptRadii::displacement_bound_at`]): every checked state keeps its row of radii. The sub-segment is certified when every link's bound
 //! is at least the checker's clearance and every self pair's at least the self clearance;
 //! otherwise it is bisected, the midpoint checked (a violation there ends the search: the
 //! segment has a state that is not valid), and both halves tried again, depth first, until
@@ -114,6 +117,8 @@ pub struct MotionValidator {
     n_links: usize,
     /// One row of `n_links + self_pairs.len()` distance lower bounds per checked state.
     rows: Vec<f64>,
+    /// One row of `n_links · n_joints` radii ([`SweptRadii::radii_at`]) per checked state.
+    radii_rows: Vec<f64>,
     stack: Vec<Piece>,
     q: Vec<f64>,
     dq: Vec<f64>,
@@ -140,6 +145,11 @@ impl MotionValidator {
         let len = crate::memory::try_product::<f64>(states, width.max(1), "certificate rows")?;
         let mut rows = crate::memory::try_with_capacity(len, "certificate rows")?;
         rows.resize(len, 0.0);
+        let radii_width = (n_links * radii.n_joints()).max(1);
+        let radii_len =
+            crate::memory::try_product::<f64>(states, radii_width, "certificate radii")?;
+        let mut radii_rows = crate::memory::try_with_capacity(radii_len, "certificate radii")?;
+        radii_rows.resize(radii_len, 0.0);
         let n = checker.robot().dof();
         Ok(Self {
             checker,
@@ -148,6 +158,7 @@ impl MotionValidator {
             self_pairs,
             n_links,
             rows,
+            radii_rows,
             stack: crate::memory::try_with_capacity(states, "certificate pieces")?,
             q: vec![0.0; n],
             dq: vec![0.0; n],
@@ -289,15 +300,30 @@ impl MotionValidator {
         let w = self.n_links + self.self_pairs.len();
         let ra = &self.rows[piece.row_a * w..(piece.row_a + 1) * w];
         let rb = &self.rows[piece.row_b * w..(piece.row_b + 1) * w];
+        let nj = self.radii.n_joints();
+        let wr = self.n_links * nj;
+        let (radii_a, radii_b) = (
+            &self.radii_rows[piece.row_a * wr..(piece.row_a + 1) * wr],
+            &self.radii_rows[piece.row_b * wr..(piece.row_b + 1) * wr],
+        );
+        let bound = |link: usize, first: usize| {
+            let at = link * nj..(link + 1) * nj;
+            self.radii.displacement_bound_at(
+                link,
+                first,
+                &self.dq,
+                &radii_a[at.clone()],
+                &radii_b[at],
+            )
+        };
         let mut lo = f64::INFINITY;
         for k in 0..self.n_links {
-            let lambda = self.radii.displacement_bound(k, &self.dq);
-            lo = lo.min(0.5 * (ra[k] + rb[k] - lambda));
+            lo = lo.min(0.5 * (ra[k] + rb[k] - bound(k, 0)));
         }
         let mut self_lo = f64::INFINITY;
         for (p, &(a, b)) in self.self_pairs.iter().enumerate() {
-            let lambda = self.radii.displacement_bound(a, &self.dq)
-                + self.radii.displacement_bound(b, &self.dq);
+            let first = self.radii.first_joint_between(a, b);
+            let lambda = bound(a, first) + bound(b, first);
             let i = self.n_links + p;
             self_lo = self_lo.min(0.5 * (ra[i] + rb[i] - lambda));
         }
@@ -310,6 +336,14 @@ impl MotionValidator {
     fn evaluate_row(&mut self, row: usize, q: &[f64]) -> StateVerdict {
         let cutoff = self.checker.settings().bound_cutoff;
         let verdict = self.checker.evaluate(q, cutoff);
+        let wr = self.n_links * self.radii.n_joints();
+        if wr > 0 {
+            self.radii.radii_at(
+                self.checker.kinematics(),
+                self.checker.placed_links(),
+                &mut self.radii_rows[row * wr..(row + 1) * wr],
+            );
+        }
         let w = self.n_links + self.self_pairs.len();
         let out = &mut self.rows[row * w..(row + 1) * w];
         out.fill(cutoff);

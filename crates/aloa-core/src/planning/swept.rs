@@ -18,8 +18,25 @@
 //!   distance of the link's points from body `i`'s origin: `D_b = max_p |p| + ρ`,
 //!   `D_i = |t_i| + travel_i + D_{i+1}` (`travel`: the largest slide of a prismatic joint
 //!   within its limits; infinite without limits, which makes the bound infinite).
+//!
+//! Two links of the same chain move together under the joints that carry both: those
+//! joints move the pair rigidly, and a rigid motion keeps their distance. Seen from the
+//! body nearer the base, only the joints after it move the other link, so the pair's
+//! distance changes by at most `Σ_{j ≥ b_min} (r_ja + r_jb) |Δq_j|`, `b_min` the lower of
+//! their bodies (the joints that move body `b_min` and everything before it are left
+//! out). For a hand and an upper arm that drops the shoulder's terms, the largest.
+//!
+//! `r_jk` holds for every configuration: for the base joint it is the arm stretched out.
+//! At a given state the link's points are nearer the axis: within `r_jk(q)`, the distance
+//! from joint `j`'s world axis to a capsule containing the link ([`radii_at`](SweptRadii::radii_at)).
+//! Along a piece starting there, the link moves relative to that axis only by the joints
+//! after `j`, so on the whole piece its points stay within
+//! `r_jk(q) + Σ_{i > j} r_ik |Δq_i|` of it. The bound over a piece takes, per joint, the
+//! smallest of `r_jk` and that from either end
+//! ([`displacement_bound_at`](SweptRadii::displacement_bound_at)).
 
 use crate::distance::LinkShape;
+use crate::kinematics::KinematicsData;
 use crate::robot::{JointKind, LinkGeometry, Robot};
 use nalgebra::{Point3, Vector3};
 
@@ -30,6 +47,10 @@ pub struct SweptRadii {
     radii: Vec<f64>,
     /// `(variable, |multiplier|)` of each chain joint.
     coupling: Vec<(usize, f64)>,
+    /// The body of each link shape (chain joint `j` moves body `j + 1` and the ones after).
+    bodies: Vec<usize>,
+    /// `true` for a prismatic chain joint (its bound is 1 at every state).
+    prismatic: Vec<bool>,
     n_joints: usize,
 }
 
@@ -99,6 +120,11 @@ impl SweptRadii {
         Self {
             radii,
             coupling,
+            bodies: links.bodies().to_vec(),
+            prismatic: joints
+                .iter()
+                .map(|j| j.kind == JointKind::Prismatic)
+                .collect(),
             n_joints,
         }
     }
@@ -122,9 +148,111 @@ impl SweptRadii {
     /// O(chain joints); no allocation.
     #[inline]
     pub fn displacement_bound(&self, link: usize, dq: &[f64]) -> f64 {
+        self.bound_from(link, 0, dq)
+    }
+
+    /// The largest change of the distance between links `a` and `b` along the straight
+    /// segment `Δq`: `Σ_{j ≥ b_min} (r_ja + r_jb) |multiplier_j| |Δq_var(j)|`, the joints
+    /// that carry both left out (module documentation). At most
+    /// `displacement_bound(a) + displacement_bound(b)`.
+    ///
+    /// # Performance
+    /// O(chain joints); no allocation.
+    #[inline]
+    pub fn relative_displacement_bound(&self, a: usize, b: usize, dq: &[f64]) -> f64 {
+        // Chain joint j moves body j + 1: joints 0..b_min move body b_min too.
+        let first = self.first_joint_between(a, b);
+        self.bound_from(a, first, dq) + self.bound_from(b, first, dq)
+    }
+
+    /// Number of chain joints (the width of a row of [`radii_at`](Self::radii_at)).
+    pub fn n_joints(&self) -> usize {
+        self.n_joints
+    }
+
+    /// `r_jk(q)` at one state, never above `r_jk`: writes `out[k * n_joints + j]` for
+    /// every link shape `k` and chain joint `j` (module documentation).
+    ///
+    /// # Arguments
+    /// * `kin` — kinematics updated at the state (its joint axes in the world).
+    /// * `placed` — the link shapes placed at the state, one per link.
+    /// * `out` — `n_links · n_joints` entries.
+    ///
+    /// # Panics
+    /// If `placed` or `out` has the wrong length, or `kin` is of another robot (callers in
+    /// this crate size them at construction).
+    ///
+    /// # Performance
+    /// Two point–line distances per link and joint; no allocation.
+    pub fn radii_at(&self, kin: &KinematicsData, placed: &[LinkShape], out: &mut [f64]) {
+        let n = self.n_joints;
+        assert_eq!(placed.len() * n, out.len(), "radii_at: one row per link");
+        let (axes, points) = (kin.joint_axes(), kin.joint_axis_points());
+        for (k, shape) in placed.iter().enumerate() {
+            let (a, b, radius) = shape.bounding_capsule();
+            let fixed = &self.radii[k * n..(k + 1) * n];
+            for (j, (slot, &bound)) in out[k * n..(k + 1) * n].iter_mut().zip(fixed).enumerate() {
+                *slot = if bound == 0.0 || self.prismatic[j] {
+                    bound
+                } else {
+                    // The distance to a line is convex along a segment: largest at an end.
+                    let (axis, o) = (&axes[j], &points[j]);
+                    let off = |p: &Point3<f64>| {
+                        let d = p.coords - o;
+                        (d - axis * axis.dot(&d)).norm()
+                    };
+                    (off(&a).max(off(&b)) + radius).min(bound)
+                };
+            }
+        }
+    }
+
+    /// `λ_k` over a piece with joint displacement `dq` whose ends have the radii `at_a` and
+    /// `at_b` (link `k`'s rows of [`radii_at`](Self::radii_at)): `Σ_{j ≥ first} w_j
+    /// min(r_jk, min(r_jk(a), r_jk(b)) + Σ_{i > j} r_ik w_i)`, `w_j = |multiplier_j|
+    /// |Δq_var(j)|`. With `first = 0`, at most [`displacement_bound`](Self::displacement_bound);
+    /// with the lower body of a pair as `first`, the link's share of
+    /// [`relative_displacement_bound`](Self::relative_displacement_bound).
+    ///
+    /// # Performance
+    /// O(chain joints); no allocation.
+    #[inline]
+    pub fn displacement_bound_at(
+        &self,
+        link: usize,
+        first: usize,
+        dq: &[f64],
+        at_a: &[f64],
+        at_b: &[f64],
+    ) -> f64 {
+        let n = self.n_joints;
+        let row = &self.radii[link * n..(link + 1) * n];
+        let (mut sum, mut tail) = (0.0, 0.0);
+        for j in (first..n).rev() {
+            let r = row[j];
+            if r == 0.0 {
+                continue;
+            }
+            let (variable, m) = self.coupling[j];
+            let w = m * dq[variable].abs();
+            sum += w * r.min(at_a[j].min(at_b[j]) + tail);
+            tail += r * w;
+        }
+        sum
+    }
+
+    /// The lower of the two links' bodies: the first chain joint that can change their
+    /// distance (see [`relative_displacement_bound`](Self::relative_displacement_bound)).
+    pub fn first_joint_between(&self, a: usize, b: usize) -> usize {
+        self.bodies[a].min(self.bodies[b])
+    }
+
+    /// `Σ_{j ≥ first} r_j,link |multiplier_j| |Δq_var(j)|`.
+    #[inline]
+    fn bound_from(&self, link: usize, first: usize, dq: &[f64]) -> f64 {
         let row = &self.radii[link * self.n_joints..(link + 1) * self.n_joints];
         let mut sum = 0.0;
-        for (r, &(variable, m)) in row.iter().zip(&self.coupling) {
+        for (r, &(variable, m)) in row.iter().zip(&self.coupling).skip(first) {
             if *r != 0.0 {
                 sum += r * m * dq[variable].abs();
             }
