@@ -181,3 +181,59 @@ fn bad_segments_are_errors_and_invalid_ends_are_collisions() {
     // A zero-length segment at a valid state is certified.
     assert!(v.certify(&q0, &q0).unwrap().is_certified());
 }
+
+/// The validator's memory of recent states: a segment's end is not checked again as the
+/// end of the next, the certificate is the same with and without it, and moving an obstacle
+/// through `checker_mut` forgets it (the plate moved onto a segment certified a moment
+/// before is found).
+#[test]
+fn recent_states_are_reused_and_forgotten_when_the_scene_moves() {
+    let (robot, scene, q0, q1) = plate_case();
+    let settings = CheckerSettings {
+        clearance: 0.0,
+        self_clearance: 0.0,
+        ..CheckerSettings::default()
+    };
+    let checker = StateChecker::new(&robot, &scene, settings).unwrap();
+    // Half the swing: short of the plate.
+    let half = lerp(&q0, &q1, 0.45);
+    let mut fresh = MotionValidator::new(checker.clone(), CertifySettings::default()).unwrap();
+    let first = fresh.certify(&q0, &half).unwrap();
+    assert_eq!(first.status, CertificateStatus::Certified, "{first:?}");
+    // The same segment again: both ends remembered, the rest the same.
+    let again = fresh.certify(&q0, &half).unwrap();
+    assert_eq!(again.evaluations, first.evaluations - 2);
+    assert_eq!(
+        (again.status, again.distance_bound, again.pieces),
+        (first.status, first.distance_bound, first.pieces)
+    );
+    // A state checked alone has the checker's verdict, a segment's end the one kept.
+    let mut v = MotionValidator::new(checker.clone(), CertifySettings::default()).unwrap();
+    let mut plain = checker.clone();
+    let alone = lerp(&q0, &q1, 0.3);
+    assert_eq!(v.check(&alone).unwrap(), plain.check(&alone).unwrap());
+    assert_eq!(
+        v.check(&q0).unwrap().is_valid(),
+        plain.check(&q0).unwrap().is_valid()
+    );
+    assert_eq!(
+        v.certify(&q0, &half).unwrap().evaluations,
+        first.evaluations
+    );
+    assert!(v.is_valid(&half));
+    // Backwards: the same ends, kept.
+    let back = v.certify(&half, &q0).unwrap();
+    assert_eq!(back.status, CertificateStatus::Certified);
+    assert!(back.evaluations < first.evaluations, "{back:?}");
+    // Move the plate onto the middle of that segment: the ends' rows are stale now.
+    let mut mid = checker.clone();
+    mid.check(&lerp(&q0, &q1, 0.2)).unwrap();
+    let tip = mid.kinematics().tip_position();
+    let rotation = v.checker().scene().obstacles()[0].pose().rotation;
+    let pose = Isometry3::from_parts(Translation3::from(tip.coords), rotation);
+    v.checker_mut().scene_mut().set_pose(0, pose).unwrap();
+    let moved = v.certify(&q0, &half).unwrap();
+    assert_eq!(moved.status, CertificateStatus::Collision, "{moved:?}");
+    // The plate is at 0.2 of the swing, 0.44 of this segment.
+    assert!(moved.at > 0.3 && moved.at < 0.6, "found at {}", moved.at);
+}

@@ -126,13 +126,20 @@ impl PyMotionValidator {
         guard(|| Ok(self.inner.check_motion(&a, &b)))
     }
 
-    /// The verdict on one state, by this validator's checker.
+    /// The verdict on one state, by this validator's checker; the state is kept for the
+    /// segments that start or end there (a planner checks a state, then the motion to it).
     fn check(&mut self, q: &Bound<'_, PyAny>) -> PyResult<PyStateVerdict> {
         let q = read_q(q, "q", self.inner.checker().robot().dof())?;
         guard(|| {
-            let v = self.inner.checker_mut().check(&q).map_err(from_core)?;
+            let v = self.inner.check(&q).map_err(from_core)?;
             Ok(PyStateVerdict::new(v, &self.names))
         })
+    }
+
+    /// `True` if `q` is a valid state (see :meth:`check`): the planner's per-state call.
+    fn is_valid(&mut self, q: &Bound<'_, PyAny>) -> PyResult<bool> {
+        let q = read_q(q, "q", self.inner.checker().robot().dof())?;
+        guard(|| Ok(self.inner.is_valid(&q)))
     }
 
     /// `r_jk`, `(links, chain joints)`: the bound on link `k`'s points' speed per unit

@@ -21,6 +21,7 @@
 //! segment between two states inside it stays inside.
 
 use super::checker::{StateChecker, StateVerdict};
+use super::state_cache::StateCache;
 use super::swept::SweptRadii;
 use crate::error::AloaError;
 
@@ -82,7 +83,8 @@ pub struct SegmentCertificate {
     pub at: f64,
     /// Collision: the verdict of the state at `at`. Otherwise the verdict at `q0`.
     pub verdict: StateVerdict,
-    /// States checked (both ends included).
+    /// States checked (both ends included, unless the validator had checked one lately:
+    /// see [`MotionValidator::check`]).
     pub evaluations: usize,
     /// Certified pieces (1 when the whole segment was certified at once).
     pub pieces: usize,
@@ -119,6 +121,8 @@ pub struct MotionValidator {
     rows: Vec<f64>,
     /// One row of `n_links · n_joints` radii ([`SweptRadii::radii_at`]) per checked state.
     radii_rows: Vec<f64>,
+    /// The segment ends and single states checked last.
+    cache: StateCache,
     stack: Vec<Piece>,
     q: Vec<f64>,
     dq: Vec<f64>,
@@ -151,6 +155,7 @@ impl MotionValidator {
         let mut radii_rows = crate::memory::try_with_capacity(radii_len, "certificate radii")?;
         radii_rows.resize(radii_len, 0.0);
         let n = checker.robot().dof();
+        let cache = StateCache::new(n, width, n_links * radii.n_joints());
         Ok(Self {
             checker,
             radii,
@@ -159,6 +164,7 @@ impl MotionValidator {
             n_links,
             rows,
             radii_rows,
+            cache,
             stack: crate::memory::try_with_capacity(states, "certificate pieces")?,
             q: vec![0.0; n],
             dq: vec![0.0; n],
@@ -169,9 +175,39 @@ impl MotionValidator {
     pub fn checker(&self) -> &StateChecker {
         &self.checker
     }
-    /// The state checker, to check single states (and move obstacles).
+    /// The state checker, to check single states (and move obstacles). Forgets the states
+    /// checked so far (the scene may change through it).
     pub fn checker_mut(&mut self) -> &mut StateChecker {
+        self.cache.clear();
         &mut self.checker
+    }
+
+    /// The verdict on `q`, as [`StateChecker::check`] gives it: the one kept if `q` is
+    /// the end of a segment certified lately (a tree planner checks motions from the same
+    /// states again and again), else checked now.
+    ///
+    /// A state checked here is not kept: most states a planner checks are never a motion's
+    /// end (they are invalid, or the motion to them is not asked), and a kept state needs
+    /// the distances out to [`bound_cutoff`](super::CheckerSettings::bound_cutoff), which
+    /// cost more than the verdict's (measured on the reach problems: keeping them made
+    /// plans slower).
+    ///
+    /// # Errors
+    /// [`AloaError::SizeMismatch`] for a wrong length.
+    ///
+    /// # Performance
+    /// One state check with the clearance as cutoff, none if `q` is kept; no allocation.
+    pub fn check(&mut self, q: &[f64]) -> Result<StateVerdict, AloaError> {
+        self.checker.check_size(q)?;
+        match self.cache.find(q) {
+            Some(i) => Ok(self.cache.get(i).0),
+            None => self.checker.check(q),
+        }
+    }
+
+    /// `true` if `q` is valid (see [`check`](Self::check)); a wrong size is not.
+    pub fn is_valid(&mut self, q: &[f64]) -> bool {
+        self.check(q).is_ok_and(|v| v.is_valid())
     }
     /// The swept-radius bounds of the checker's link shapes.
     pub fn swept_radii(&self) -> &SweptRadii {
@@ -205,22 +241,22 @@ impl MotionValidator {
                 what: "segment ends",
             });
         }
-        let first = self.evaluate_row(0, q0);
+        let mut evaluations = 0;
+        let first = self.end_row(0, q0, &mut evaluations);
         let mut out = SegmentCertificate {
             status: CertificateStatus::Collision,
             distance_bound: f64::NAN,
             self_distance_bound: f64::NAN,
             at: 0.0,
             verdict: first,
-            evaluations: 1,
+            evaluations,
             pieces: 0,
             shortest_piece: f64::NAN,
         };
         if !first.is_valid() {
             return Ok(out);
         }
-        let last = self.evaluate_row(1, q1);
-        out.evaluations = 2;
+        let last = self.end_row(1, q1, &mut out.evaluations);
         if !last.is_valid() {
             out.at = 1.0;
             out.verdict = last;
@@ -263,7 +299,8 @@ impl MotionValidator {
             for ((x, x0), x1) in self.q.iter_mut().zip(q0).zip(q1) {
                 *x = x0 + mid * (x1 - x0);
             }
-            let row = out.evaluations;
+            // Rows 0 and 1 hold the ends.
+            let row = bisections + 1;
             let q = std::mem::take(&mut self.q);
             let verdict = self.evaluate_row(row, &q);
             self.q = q;
@@ -328,6 +365,28 @@ impl MotionValidator {
             self_lo = self_lo.min(0.5 * (ra[i] + rb[i] - lambda));
         }
         (lo, self_lo)
+    }
+
+    /// Row `row` for the segment end `q`: copied from the cache if `q` was checked lately,
+    /// else evaluated (counted in `evaluations`) and kept there.
+    fn end_row(&mut self, row: usize, q: &[f64], evaluations: &mut usize) -> StateVerdict {
+        let w = self.n_links + self.self_pairs.len();
+        let wr = self.n_links * self.radii.n_joints();
+        if let Some(i) = self.cache.find(q) {
+            let (verdict, distances, radii) = self.cache.get(i);
+            self.rows[row * w..(row + 1) * w].copy_from_slice(distances);
+            self.radii_rows[row * wr..(row + 1) * wr].copy_from_slice(radii);
+            return verdict;
+        }
+        *evaluations += 1;
+        let verdict = self.evaluate_row(row, q);
+        self.cache.insert(
+            q,
+            verdict,
+            &self.rows[row * w..(row + 1) * w],
+            &self.radii_rows[row * wr..(row + 1) * wr],
+        );
+        verdict
     }
 
     /// Checks `q` and writes its distance lower bounds into row `row`: per link, its

@@ -22,6 +22,7 @@ mod certify;
 mod checker;
 mod ik;
 mod profile;
+mod state_cache;
 mod swept;
 mod trajectory;
 
@@ -31,5 +32,6 @@ pub use certify::{
 pub use checker::{CheckerSettings, StateChecker, StateVerdict, Violation};
 pub use ik::{IkAttempt, IkError, IkGoal, IkSettings, IkSolution, IkSolver, MAX_IK_WORK};
 pub use profile::Profile;
+pub use state_cache::CACHED_STATES;
 pub use swept::SweptRadii;
 pub use trajectory::{JointTrajectory, MAX_WAYPOINTS};
