@@ -5,8 +5,9 @@ OMPL's Python bindings (nanobind) take a validity checker and a motion validator
 Python objects (a callable or a subclass of ``StateValidityChecker`` /
 ``MotionValidator``): there is no entry point for a foreign function pointer, so every
 state costs one Python call. It is kept to one: ``state[0:n]`` (a list) handed straight to
-the Rust checker, ``StateChecker.is_valid``; every motion likewise to
-``MotionValidator.check_motion``.
+the Rust validator, ``MotionValidator.is_valid``; every motion likewise to
+``MotionValidator.check_motion``. Both go to the one validator, which keeps the states it
+checked last: the motion to a state just checked does not check its ends again.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from .._aloa import Interrupted, MotionValidator, StateChecker, WaypointTrajecto
 from ._errors import InvalidGoal, InvalidStart
 from ._goals import JointGoal, PoseGoal, PositionGoal
 from ._ik import solve_ik
+from ._shortcut import shortcut
 
 #: OMPL's geometric planners that ``plan`` takes by name (any other subclass of
 #: ``ompl.base.Planner`` in ``ompl.geometric`` works too).
@@ -229,7 +231,10 @@ def plan(
     :class:`PositionGoal`, which :func:`solve_ik` turns into up to ``goal_samples`` joint
     goals (``ik``: its keyword options) that the planner may reach any of. ``planner``:
     any OMPL geometric planner by name (:data:`PLANNERS`). ``time_limit`` (s) bounds the
-    search; ``simplify_time`` (default ``min(time_limit, 0.5)``) the simplification.
+    search; ``simplify_time`` (default ``min(time_limit, 0.5)``) the simplification, which
+    replaces the planner's path by certified straight shortcuts between its waypoints
+    (greedy, farthest first: fewer waypoints, each one a stop of the trajectory) and ends when it
+    finds no more.
     ``seed`` seeds OMPL's generators (OMPL seeds them once per process: later plans in the
     same process are reproducible only as a sequence). The checkers' margins are
     ``clearance``, ``self_clearance``, ``joint_margin`` (see :class:`aloa.StateChecker`);
@@ -319,7 +324,7 @@ def plan(
     space.setBounds(bounds)
     si = ob.SpaceInformation(space)
     validity_class, motion_class = _adapters()
-    validity = validity_class(si, checker.is_valid, n)
+    validity = validity_class(si, validator.is_valid, n)
     motion = motion_class(si, validator.check_motion, n)
     si.setStateValidityChecker(validity)
     si.setMotionValidator(motion)
@@ -392,39 +397,36 @@ def plan(
         exact = ss.haveExactSolutionPath()
         simplification_time = 0.0
         unsimplified = None
-        if exact and simplify and simplify_time > 0 and not stop["flag"]:
-            unsimplified = _waypoints(ss.getSolutionPath(), n)
-            t = time.perf_counter()
-            motion.deadline = t + float(simplify_time)
-            ss.simplifySolution(
-                ob.plannerOrTerminationCondition(
-                    ob.timedPlannerTerminationCondition(float(simplify_time)),
-                    ob.PlannerTerminationCondition(stopped),
-                )
-            )
-            simplification_time = time.perf_counter() - t
-            motion.deadline = math.inf
+        known: list = []
         if ss.haveSolutionPath():
             waypoints = _waypoints(ss.getSolutionPath(), n)
         else:
             waypoints = start[None, :].copy()
+        if exact and simplify and simplify_time > 0 and not stop["flag"]:
+            unsimplified = waypoints
+            t = time.perf_counter()
+            waypoints, known = shortcut(
+                waypoints, validator.certify, t + float(simplify_time), stopped
+            )
+            simplification_time = time.perf_counter() - t
     finally:
         if previous is not None:
             signal.signal(signal.SIGINT, previous)
         ou.setLogLevel(level)
 
-    def certify(path: np.ndarray) -> list:
-        return [validator.certify(a, b) for a, b in zip(path[:-1], path[1:])]
+    def certify(path: np.ndarray, known: list) -> list:
+        # A shortcut's certificate is kept; every other segment is certified here.
+        return [
+            k if k is not None else validator.certify(a, b)
+            for a, b, k in zip(path[:-1], path[1:], known + [None] * len(path))
+        ]
 
     t = time.perf_counter()
-    certificates = certify(waypoints)
+    certificates = certify(waypoints, known)
     all_certified = all(c.certified for c in certificates)
     if unsimplified is not None and not all_certified:
-        # The simplifier ends by checking the path; a check past its deadline is refused
-        # (every motion is, then), and OMPL "repairs" the path by moving its states, so the
-        # simplified path can lose segments that held. The planner's own path was built of
-        # checked motions: it is the plan then.
-        kept = certify(unsimplified)
+        # The planner's own path was built of checked motions: it is the plan then.
+        kept = certify(unsimplified, [])
         if all(c.certified for c in kept):
             waypoints, certificates, all_certified = unsimplified, kept, True
     certification_time = time.perf_counter() - t
