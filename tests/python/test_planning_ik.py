@@ -145,3 +145,30 @@ def test_ctrl_c_during_ik_keeps_what_it_found():
     assert isinstance(e.value, KeyboardInterrupt)
     assert e.value.solutions == []
     assert e.value.closest_q.shape == (7,) and e.value.position_error > 1.0
+
+
+def test_when_few_seeds_find_only_colliding_solutions_more_seeds_find_clear_ones():
+    """The reach benchmark's xArm7 shelf goal 13: its 30 seeds reach the pose only within
+    the margin; the search then runs again with more seeds and finds solutions that the
+    checker passes and that Pinocchio puts on the pose. The goal is reachable clear (the
+    problem's own q_goal keeps 2 cm, by aloa's distance)."""
+    import aloa.problems as problems
+
+    problem = problems.generate("xarm7", "all", 0, n=1, first=13)[0]
+    robot = problems.arm("xarm7").aloa_robot()
+    scene = problem.scene()
+    goal = PoseGoal.from_matrix(np.array(problem.goal), position_tolerance=2e-3,
+                                angle_tolerance=0.02)  # fmt: skip
+    kept = aloa.StateChecker(robot, scene, clearance=0.02, self_clearance=0.003)
+    assert kept.check(np.array(problem.q_goal)).valid
+    options = {"clearance": 0.02, "self_clearance": 0.003}
+    with pytest.raises(aloa.IkInCollision):
+        aloa.solve_ik(robot, scene, goal, np.array(problem.q_start), more_seeds=0, **options)
+    solutions = aloa.solve_ik(robot, scene, goal, np.array(problem.q_start), **options)
+    body = problems.body_of("xarm7")
+    for s in solutions:
+        assert kept.check(s.q).valid
+        pose = body.hand_pose(s.q)
+        assert np.linalg.norm(pose[:3, 3] - goal.position) <= 2e-3
+    with pytest.raises(ValueError, match="more_seeds"):
+        aloa.solve_ik(robot, scene, goal, more_seeds=-1)

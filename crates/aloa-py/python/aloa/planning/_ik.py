@@ -3,7 +3,7 @@ squares (``aloa_core::planning::IkSolver``)."""
 
 from __future__ import annotations
 
-from .._aloa import _solve_ik
+from .._aloa import IkInCollision, _solve_ik
 from ._goals import PoseGoal, PositionGoal
 
 
@@ -23,14 +23,20 @@ def solve_ik(
     max_solutions: int = 8,
     prefer_clearance: float = 0.05,
     clearance_weight: float = 20.0,
+    more_seeds: int = 300,
 ):
     """The joint goals of ``goal`` (a :class:`PoseGoal` or :class:`PositionGoal`), cheapest
     first: each within the joint bounds (limits less ``joint_margin``) and valid by
     :class:`aloa.StateChecker` with ``clearance`` / ``self_clearance``.
 
     Seeds: ``q`` (default: the robot's home), the home, then ``random_seeds`` seeded random
-    configurations. Cost: ``|q_sol - q| + clearance_weight * max(0, prefer_clearance - d)``
-    with ``d`` the solution's obstacle distance. Returns a list of :class:`aloa.IkSolution`.
+    configurations; when every solution they reach is in collision or within a margin, the
+    search runs again with ``more_seeds`` random seeds (0: never). A redundant arm reaches a
+    pose along a whole family of configurations, and few seeds can miss the clear part of
+    it: on the reach benchmark's xArm7 problems, 30 seeds found no clear solution for 6 of
+    24 goals that 100 to 300 seeds all found. Cost:
+    ``|q_sol - q| + clearance_weight * max(0, prefer_clearance - d)`` with ``d`` the
+    solution's obstacle distance. Returns a list of :class:`aloa.IkSolution`.
 
     Raises :class:`aloa.IkUnreachable` (no seed reached the goal) or
     :class:`aloa.IkInCollision` (reached only in collision or within a margin), both with
@@ -50,22 +56,35 @@ def solve_ik(
         raise TypeError(
             f"goal: expected aloa.planning.PoseGoal or PositionGoal, got {type(goal).__name__}"
         )
-    return _solve_ik(
-        robot,
-        scene,
-        q,
-        position,
-        rotation,
-        ptol,
-        atol,
-        clearance=clearance,
-        self_clearance=self_clearance,
-        joint_margin=joint_margin,
-        self_collision=self_collision,
-        random_seeds=random_seeds,
-        max_iterations=max_iterations,
-        seed=seed,
-        max_solutions=max_solutions,
-        prefer_clearance=prefer_clearance,
-        clearance_weight=clearance_weight,
-    )
+    if not (isinstance(more_seeds, int) and more_seeds >= 0):
+        raise ValueError(f"more_seeds: must be an integer >= 0, got {more_seeds!r}")
+
+    def search(seeds: int):
+        return _solve_ik(
+            robot,
+            scene,
+            q,
+            position,
+            rotation,
+            ptol,
+            atol,
+            clearance=clearance,
+            self_clearance=self_clearance,
+            joint_margin=joint_margin,
+            self_collision=self_collision,
+            random_seeds=seeds,
+            max_iterations=max_iterations,
+            seed=seed,
+            max_solutions=max_solutions,
+            prefer_clearance=prefer_clearance,
+            clearance_weight=clearance_weight,
+        )
+
+    try:
+        return search(random_seeds)
+    except IkInCollision:
+        if more_seeds <= random_seeds:
+            raise
+    # The same generator and seed: the first seeds are the ones just tried, so the error
+    # this raises has the clearest solution of both.
+    return search(more_seeds)
