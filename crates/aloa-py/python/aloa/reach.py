@@ -201,8 +201,8 @@ def reach(
         p: Any = None
         error: Exception | None = None
         extra = dict(options)
-        # Every waypoint is a stop: a path simplified as long as it was searched for is
-        # worth its planning hold.
+        # Every waypoint is a stop: the shortcuts may take as long as the search (they end
+        # when none is left, mostly within tens of milliseconds).
         extra.setdefault("simplify_time", budget)
         try:
             p = make_plan(
