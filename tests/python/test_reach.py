@@ -135,6 +135,43 @@ def test_a_box_crossing_the_path_at_0_2_m_s_is_kept_off_and_the_goal_still_reach
         assert p.reason in ("invalid", "blocked") and p.t >= res.plans[0].started
 
 
+def test_a_box_passing_through_the_goal_is_waited_for_not_called_unreachable(panda):
+    """The box sits on the goal's hand position at the start and moves off at 0.1 m/s: the
+    goal is not a valid state for the first second or so. The attempts that give no plan
+    then wait ``retry_wait`` each (not counted as replans), and the goal is reached once
+    the box has passed; coal keeps the meshes off the box all along. With
+    ``max_replans=5`` and no wait (the behaviour before), the fifth quick retry would have
+    called the goal unreachable within a few simulated milliseconds."""
+    robot, mesh = panda
+    goal = goal_config(robot)
+    tip = robot.tip_pose(goal)[:3, 3]
+    half = np.array([0.05, 0.05, 0.05])
+    parked, _ = box(tip, half)
+    velocity = np.array([0.0, 0.1, 0.0])
+    assert not aloa.StateChecker(robot, aloa.Scene([parked])).check(goal).valid
+    res = aloa.reach(
+        robot,
+        aloa.Scene([parked]),
+        JointGoal(goal),
+        seed=1,
+        timeout=30.0,
+        d_inner=D_INNER,
+        obstacle_trajectories={0: aloa.ObstacleTrajectory.line(velocity)},
+        planning_hold=0.05,
+    )
+    assert res.status == "reached", (res.status, res.reason)
+    retries = [p for p in res.plans if p.error is not None]
+    assert retries, "the goal was never held by the box: the test is vacuous"
+    # Each attempt that gave no plan was followed by a wait: the next one is later.
+    for before, after in zip(res.plans, res.plans[1:]):
+        if before.error is not None:
+            assert after.t - before.t >= 0.25 - 1e-9, (before.t, after.t)
+    poses = res.obstacle_poses[0]
+    rows = list(enumerate(res.q))[::4]
+    coal_d = mesh_distances(mesh, rows, lambda k: [(poses[k], half)])
+    assert coal_d.min() > 0.0, coal_d.min()
+
+
 def test_goals_out_of_reach_or_in_collision_are_statuses_with_the_typed_error(panda):
     robot, _ = panda
     scene, _ = clutter()

@@ -56,6 +56,7 @@ def reach(
     predict: float = 1.0,
     check_period: float = 0.05,
     check_horizon: float = 1.0,
+    retry_wait: float = 0.25,
     plan_options: dict | None = None,
     progress: Callable[[int, int], object] | None = None,
     **settings: Any,
@@ -82,7 +83,10 @@ def reach(
     joint error to the plan above ``blocked_error`` (rad) for ``blocked_time`` s; invalid:
     every ``check_period`` s (with moving obstacles), the plan's next ``check_horizon`` s fail
     a certificate on the live scene at ``d_inner + barrier_margin``. Then the arm brakes to
-    rest under cbf and a new plan is made from there, at most ``max_replans`` times.
+    rest under cbf and a new plan is made from there, at most ``max_replans`` times. With
+    moving obstacles, an attempt that gives no plan (the goal or the start held by an
+    obstacle passing by) holds the arm ``retry_wait`` s and tries again, until ``timeout``;
+    such attempts do not count towards ``max_replans``.
     Reached: the goal's tolerances held for ``settle_time`` s, and every joint slower than
     ``rest_speed`` (rad/s), measured on the recorded state.
 
@@ -114,6 +118,7 @@ def reach(
     predict = _positive("predict", predict, allow_zero=True)
     check_period = _positive("check_period", check_period)
     check_horizon = _positive("check_horizon", check_horizon)
+    retry_wait = _positive("retry_wait", retry_wait)
     if planning_hold != "wall":
         planning_hold = _positive("planning_hold", planning_hold, allow_zero=True)
     if not isinstance(max_replans, int) or isinstance(max_replans, bool) or max_replans < 0:
@@ -314,8 +319,11 @@ def reach(
         if not run.at_rest(rest_speed):
             run.brake(rest_speed, 1.0)
         reason, failures = "start", 0
+        # Attempts that count towards max_replans (with moving obstacles, one that gave no
+        # plan does not: what held the goal or the start moves on).
+        counted = 0
         while state["status"] is None:
-            if len(plans) > max_replans:
+            if counted > max_replans:
                 last = state["error"]
                 if isinstance(last, (InvalidGoal, _aloa.IkError)):
                     finish("unreachable", f"{len(plans)} plans: {last}", last)
@@ -325,6 +333,11 @@ def reach(
             p = attempt(reason, failures)
             if state["status"] is not None:
                 break
+            if p is None and moving:
+                run.hold(run.q.copy(), retry_wait)
+                reason = "retry"
+                continue
+            counted += 1
             if p is None:
                 reason, failures = "retry", failures + 1
                 continue
