@@ -10,14 +10,21 @@ For each problem (the same generator, seed and settings as ``run.py``'s ``aloa_r
    plan's motion, and when (``t_cross``);
 2. a box of 4 cm half extents placed so that, moving at ``--speed`` (default 0.2 m/s)
    horizontally and across the hand's way there, its centre passes that point at
-   ``t_cross``; it moves on along the same line for the whole run;
+   ``t_cross``; it moves on along the same line for the whole run. Its way keeps
+   ``CLEAR`` from every static obstacle from the start to ``AFTER`` s past the crossing
+   (coal, every 2 cm), and its line never comes nearer than ``BASE_CLEAR`` to the arm's
+   base axis (the vertical through the base; the other direction is tried when one does
+   not). A box that passes through a shelf or a cage wall would press the arm against it,
+   and one that runs on into the arm's base column meets links that cannot step aside:
+   no controller can prevent either (aloa reports the pair as ``unliftable_pair``);
 3. ``aloa.reach`` again, the same seed, with the box as an ``ObstacleTrajectory``.
 
-A problem whose box would touch the arm at the start, or whose first run did not reach,
-is left out (counted). Each run is judged by the harness (hand within the tolerances,
-settled; the arm's meshes against the static obstacles by the coal judge) and against the
-box by coal at every recorded step (the box moves 2 mm per 10 ms step). ``DIR/moving.jsonl``
-gets one line per problem as it is done; ``DIR/table.md`` the table.
+A problem whose box would start within 5 cm of the arm, whose box finds no clear way, or
+whose first run did not reach, is left out (counted). Each run is judged by the harness
+(hand within the tolerances, settled; the arm's meshes against the static obstacles by the
+coal judge) and against the box by coal on each element's hull at every recorded step
+(the box moves 2 mm per 10 ms step). ``DIR/moving.jsonl`` gets one line per problem as it
+is done; ``DIR/table.md`` the table.
 """
 
 from __future__ import annotations
@@ -46,6 +53,9 @@ from aloa.problems._shapes import Box  # noqa: E402
 
 HALF = 0.04  # m: the box's half extents
 SEED = 1  # the seed of both reaches of a problem
+CLEAR = 0.03  # m: the box's way keeps this from every static obstacle ...
+AFTER = 5.0  # s: ... up to this long after the crossing
+BASE_CLEAR = 0.3  # m: the box's line keeps this (horizontally) from the base axis
 
 
 def _reach(problem: problems.Problem, **options: Any) -> Any:
@@ -82,7 +92,39 @@ def crossing(problem: problems.Problem, speed: float) -> dict[str, Any] | None:
     if np.linalg.norm(across) < 1e-9:  # the hand moves straight up or down there
         across = np.array([1.0, 0.0, 0.0])
     velocity = speed * across / np.linalg.norm(across)
-    return {"t_cross": float(t_cross), "point": here, "velocity": velocity}
+    for v in (velocity, -velocity):
+        if way_is_clear(problem, here, v, t_cross):
+            return {"t_cross": float(t_cross), "point": here, "velocity": v}
+    return {"t_cross": float(t_cross), "point": here, "velocity": None}
+
+
+def way_is_clear(
+    problem: problems.Problem, point: np.ndarray, v: np.ndarray, t_cross: float
+) -> bool:
+    """Whether the box, through ``point`` at ``t_cross`` at velocity ``v``, keeps ``CLEAR``
+    from every static obstacle from time 0 to ``t_cross + AFTER`` (coal, every 2 cm), and
+    ``BASE_CLEAR`` from the base axis for ever."""
+    import coal
+
+    # The line's closest horizontal approach to the base axis, over t >= 0.
+    base = peer_aloa.robot_of(problem.arm).base_pose[:2, 3]
+    start = point[:2] - v[:2] * t_cross
+    vh = v[:2]
+    t_near = max(0.0, float(np.dot(base - start, vh) / max(np.dot(vh, vh), 1e-300)))
+    if np.linalg.norm(start + vh * t_near - base) < BASE_CLEAR:
+        return False
+    speed = float(np.linalg.norm(v))
+    times = np.arange(0.0, t_cross + AFTER, 0.02 / speed)
+    shape = coal.Box(2 * HALF, 2 * HALF, 2 * HALF)
+    request, result = coal.DistanceRequest(), coal.DistanceResult()
+    for t in times:
+        pose = coal.Transform3s(np.eye(3), point + v * (t - t_cross))
+        for obstacle in problem.obstacles:
+            other, other_pose = obstacle.coal()
+            result.clear()
+            if coal.distance(shape, pose, other, other_pose, request, result) < CLEAR:
+                return False
+    return True
 
 
 def judge_box(problem: problems.Problem, q: np.ndarray, poses: np.ndarray) -> float:
@@ -101,6 +143,12 @@ def one(problem: problems.Problem, speed: float) -> dict[str, Any]:
     cross = crossing(problem, speed)
     if cross is None:
         return {**row, "status": "skipped", "why": "the run without the box did not reach"}
+    if cross["velocity"] is None:
+        return {
+            **row,
+            "status": "skipped",
+            "why": "the box's way crosses a static obstacle or the base column",
+        }
     start = cross["point"] - cross["velocity"] * cross["t_cross"]
     box = aloa.Box(start, [HALF, HALF, HALF])
     checker = aloa.StateChecker(
