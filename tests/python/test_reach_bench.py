@@ -223,3 +223,38 @@ def test_ctrl_c_keeps_the_finished_problems(tmp_path: pathlib.Path) -> None:
     assert 1 <= len(finished) < 40
     assert len(finished) == len(log.read_text().splitlines())
     assert "interrupted" in (tmp_path / "table.md").read_text()
+
+
+def test_the_moving_box_way_rules_against_closed_forms(problem) -> None:
+    """``moving.way_is_clear``: a way through a static obstacle, or passing nearer than
+    30 cm to the base axis, is refused; one far from both is not (closed forms: the box's
+    centre line against the obstacles' boxes and the vertical through the base)."""
+    import moving
+
+    # An obstacle whose centre is away from the base axis, crossed at right angles to the
+    # radius (the line's nearest approach to the axis is the centre's own distance).
+    board = max(problem.obstacles, key=lambda o: np.linalg.norm(np.array(o.center)[:2]))
+    c = np.array(board.center)
+    assert np.linalg.norm(c[:2]) > 0.35
+    radial = c[:2] / np.linalg.norm(c[:2])
+    v = 0.2 * np.array([-radial[1], radial[0], 0.0])
+    assert not moving.way_is_clear(problem, c, v, 1.0)
+    # The same way lifted 3 m: clear of the obstacle, and still away from the base.
+    assert moving.way_is_clear(problem, c + np.array([0.0, 0.0, 3.0]), v, 1.0)
+    v = np.array([0.2, 0.0, 0.0])
+    # High above everything, and well away from the base: clear.
+    far = np.array([0.0, 2.0, 3.0])
+    assert moving.way_is_clear(problem, far, v, 1.0)
+    # The same height, its line 10 cm from the base axis (y = 0.1): refused.
+    assert not moving.way_is_clear(problem, np.array([0.0, 0.1, 3.0]), v, 1.0)
+
+
+def test_a_small_moving_box_run_writes_every_problem(tmp_path: pathlib.Path) -> None:
+    import moving
+
+    assert moving.main(["--robots", "panda", "--problems", "2", "--out", str(tmp_path)]) == 0
+    rows = [json.loads(line) for line in (tmp_path / "moving.jsonl").read_text().splitlines()]
+    assert len(rows) == 2
+    for r in rows:
+        assert r["status"] == "skipped" or (r["box_distance"] > 0.0 and not r["collided_static"])
+    assert "| all | 2 |" in (tmp_path / "table.md").read_text()
