@@ -126,8 +126,8 @@ impl PyMotionValidator {
         guard(|| Ok(self.inner.check_motion(&a, &b)))
     }
 
-    /// The verdict on one state, by this validator's checker; the state is kept for the
-    /// segments that start or end there (a planner checks a state, then the motion to it).
+    /// The verdict on one state, by this validator's checker, or the one it kept if the
+    /// state is the end of a segment it certified lately.
     fn check(&mut self, q: &Bound<'_, PyAny>) -> PyResult<PyStateVerdict> {
         let q = read_q(q, "q", self.inner.checker().robot().dof())?;
         guard(|| {

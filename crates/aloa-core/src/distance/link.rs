@@ -144,29 +144,22 @@ impl LinkShape {
     /// by a radius containing it (a capsule: itself; a polytope: its bounding sphere).
     #[inline]
     pub(crate) fn box_bound(&self) -> LinkBound {
-        match self {
-            Self::Capsule(c) => LinkBound {
-                a: c.a,
-                b: c.b,
-                shape_box: Aabb::of_segment(&c.a, &c.b).loosened(c.radius),
-                radius: c.radius,
-            },
-            Self::Polytope(p) => {
-                let (center, radius) = p.bounding_sphere();
-                let shape_box = p.vertex_box().loosened(p.total_radius());
-                LinkBound {
-                    a: center,
-                    b: center,
-                    shape_box,
-                    radius,
-                }
-            }
+        let (a, b, radius) = self.bounding_capsule();
+        let shape_box = match self {
+            Self::Capsule(c) => Aabb::of_segment(&c.a, &c.b).loosened(c.radius),
+            Self::Polytope(p) => p.vertex_box().loosened(p.total_radius()),
+        };
+        LinkBound {
+            a,
+            b,
+            shape_box,
+            radius,
         }
     }
 
     /// A capsule containing the shape: `(a, b, radius)`, the capsule itself or a
     /// polytope's bounding sphere (`a = b`, its centre).
-    pub fn bounding_capsule(&self) -> (Point3<f64>, Point3<f64>, f64) {
+    pub(crate) fn bounding_capsule(&self) -> (Point3<f64>, Point3<f64>, f64) {
         match self {
             Self::Capsule(c) => (c.a, c.b, c.radius),
             Self::Polytope(p) => {

@@ -8,9 +8,10 @@
 //! it (Schwarzer, Saha & Latombe 2005). A self-collision pair `(k, l)` moves apart or
 //! together by at most what the joints after the lower of their bodies move them
 //! ([`SweptRadii::relative_displacement_bound`]; at most `λ_k + λ_l`). Both take each
-//! joint's radius at the piece's ends where that is smaller than the configuration-free one
-//! ([`SweptRadii::displacement_bound_at`]): every checked state keeps its row of radii. The sub-segment is certified when every link's bound
-//! is at least the checker's clearance and every self pair's at least the self clearance;
+//! joint's radius at the piece's ends where that is smaller than the configuration-free
+//! one ([`SweptRadii::displacement_bound_at`]): every checked state keeps its row of
+//! radii. The sub-segment is certified when every link's bound is at least the checker's
+//! clearance and every self pair's at least the self clearance;
 //! otherwise it is bisected, the midpoint checked (a violation there ends the search: the
 //! segment has a state that is not valid), and both halves tried again, depth first, until
 //! the budget of bisections is spent.
@@ -83,8 +84,8 @@ pub struct SegmentCertificate {
     pub at: f64,
     /// Collision: the verdict of the state at `at`. Otherwise the verdict at `q0`.
     pub verdict: StateVerdict,
-    /// States checked (both ends included, unless the validator had checked one lately:
-    /// see [`MotionValidator::check`]).
+    /// States checked (both ends included, unless an end was the end of a segment the
+    /// validator certified lately: it keeps the last ones).
     pub evaluations: usize,
     /// Certified pieces (1 when the whole segment was certified at once).
     pub pieces: usize,
@@ -149,13 +150,13 @@ impl MotionValidator {
         let len = crate::memory::try_product::<f64>(states, width.max(1), "certificate rows")?;
         let mut rows = crate::memory::try_with_capacity(len, "certificate rows")?;
         rows.resize(len, 0.0);
-        let radii_width = (n_links * radii.n_joints()).max(1);
+        let radii_width = n_links * radii.n_joints();
         let radii_len =
-            crate::memory::try_product::<f64>(states, radii_width, "certificate radii")?;
+            crate::memory::try_product::<f64>(states, radii_width.max(1), "certificate radii")?;
         let mut radii_rows = crate::memory::try_with_capacity(radii_len, "certificate radii")?;
         radii_rows.resize(radii_len, 0.0);
         let n = checker.robot().dof();
-        let cache = StateCache::new(n, width, n_links * radii.n_joints());
+        let cache = StateCache::new(n, width, radii_width);
         Ok(Self {
             checker,
             radii,
@@ -334,11 +335,10 @@ impl MotionValidator {
     /// The proved lower bounds over `piece` (with `self.dq` its joint displacement): on
     /// the link–obstacle distances and on the self-pair distances.
     fn piece_bounds(&self, piece: &Piece) -> (f64, f64) {
-        let w = self.n_links + self.self_pairs.len();
+        let (w, wr) = self.row_widths();
         let ra = &self.rows[piece.row_a * w..(piece.row_a + 1) * w];
         let rb = &self.rows[piece.row_b * w..(piece.row_b + 1) * w];
         let nj = self.radii.n_joints();
-        let wr = self.n_links * nj;
         let (radii_a, radii_b) = (
             &self.radii_rows[piece.row_a * wr..(piece.row_a + 1) * wr],
             &self.radii_rows[piece.row_b * wr..(piece.row_b + 1) * wr],
@@ -367,11 +367,19 @@ impl MotionValidator {
         (lo, self_lo)
     }
 
+    /// The widths of a state's distance row (links, then self pairs) and radii row
+    /// (links × chain joints).
+    fn row_widths(&self) -> (usize, usize) {
+        (
+            self.n_links + self.self_pairs.len(),
+            self.n_links * self.radii.n_joints(),
+        )
+    }
+
     /// Row `row` for the segment end `q`: copied from the cache if `q` was checked lately,
     /// else evaluated (counted in `evaluations`) and kept there.
     fn end_row(&mut self, row: usize, q: &[f64], evaluations: &mut usize) -> StateVerdict {
-        let w = self.n_links + self.self_pairs.len();
-        let wr = self.n_links * self.radii.n_joints();
+        let (w, wr) = self.row_widths();
         if let Some(i) = self.cache.find(q) {
             let (verdict, distances, radii) = self.cache.get(i);
             self.rows[row * w..(row + 1) * w].copy_from_slice(distances);
@@ -395,15 +403,12 @@ impl MotionValidator {
     fn evaluate_row(&mut self, row: usize, q: &[f64]) -> StateVerdict {
         let cutoff = self.checker.settings().bound_cutoff;
         let verdict = self.checker.evaluate(q, cutoff);
-        let wr = self.n_links * self.radii.n_joints();
-        if wr > 0 {
-            self.radii.radii_at(
-                self.checker.kinematics(),
-                self.checker.placed_links(),
-                &mut self.radii_rows[row * wr..(row + 1) * wr],
-            );
-        }
-        let w = self.n_links + self.self_pairs.len();
+        let (w, wr) = self.row_widths();
+        self.radii.radii_at(
+            self.checker.kinematics(),
+            self.checker.placed_links(),
+            &mut self.radii_rows[row * wr..(row + 1) * wr],
+        );
         let out = &mut self.rows[row * w..(row + 1) * w];
         out.fill(cutoff);
         for pair in self.checker.distances().pairs() {

@@ -6,8 +6,9 @@ Python objects (a callable or a subclass of ``StateValidityChecker`` /
 ``MotionValidator``): there is no entry point for a foreign function pointer, so every
 state costs one Python call. It is kept to one: ``state[0:n]`` (a list) handed straight to
 the Rust validator, ``MotionValidator.is_valid``; every motion likewise to
-``MotionValidator.check_motion``. Both go to the one validator, which keeps the states it
-checked last: the motion to a state just checked does not check its ends again.
+``MotionValidator.check_motion``. Both go to the one validator, which keeps the ends of the
+segments it certified last: a motion from a tree node certified before does not measure
+that node again, nor does a state check of it.
 """
 
 from __future__ import annotations
