@@ -15,15 +15,25 @@ use common::planning::{arms, random_q, shape_points};
 use common::Rng;
 use nalgebra::DVector;
 
-fn placed_points(robot: &aloa_core::Robot, q: &[f64]) -> Vec<Vec<nalgebra::Point3<f64>>> {
-    let mut kin = KinematicsData::new(robot);
-    let n = robot.dof();
+/// `kin` updated at `q`, at rest.
+fn update(robot: &aloa_core::Robot, kin: &mut KinematicsData, q: &[f64]) {
     forward_kinematics(
         robot,
-        &mut kin,
+        kin,
         DVector::from_column_slice(q).as_view(),
-        DVector::zeros(n).as_view(),
+        DVector::zeros(robot.dof()).as_view(),
     );
+}
+
+/// The kinematics of `robot` at `q`, at rest.
+fn kinematics_at(robot: &aloa_core::Robot, q: &[f64]) -> KinematicsData {
+    let mut kin = KinematicsData::new(robot);
+    update(robot, &mut kin, q);
+    kin
+}
+
+fn placed_points(robot: &aloa_core::Robot, q: &[f64]) -> Vec<Vec<nalgebra::Point3<f64>>> {
+    let kin = kinematics_at(robot, q);
     placed(robot.link_geometry(), &kin)
         .unwrap()
         .iter()
@@ -125,14 +135,7 @@ fn points_in_body(
     q: &[f64],
     body: usize,
 ) -> Vec<Vec<nalgebra::Point3<f64>>> {
-    let mut kin = KinematicsData::new(robot);
-    let n = robot.dof();
-    forward_kinematics(
-        robot,
-        &mut kin,
-        DVector::from_column_slice(q).as_view(),
-        DVector::zeros(n).as_view(),
-    );
+    let kin = kinematics_at(robot, q);
     let to_body = kin.body_poses[body].inverse();
     placed(robot.link_geometry(), &kin)
         .unwrap()
@@ -156,14 +159,8 @@ fn pair_distances_change_within_the_relative_bound() {
         let n_links = geometry.len();
         let mut smallest_ratio: f64 = 1.0;
         let mut kin = KinematicsData::new(&robot);
-        let n = robot.dof();
         let mut shapes_at = |q: &[f64]| {
-            forward_kinematics(
-                &robot,
-                &mut kin,
-                DVector::from_column_slice(q).as_view(),
-                DVector::zeros(n).as_view(),
-            );
+            update(&robot, &mut kin, q);
             placed(geometry, &kin).unwrap()
         };
         for _ in 0..60 {
@@ -239,15 +236,10 @@ fn local_radii_bound_each_piece_and_tighten_the_free_bound() {
     for (name, robot) in arms() {
         let radii = SweptRadii::new(&robot, robot.link_geometry());
         let geometry = robot.link_geometry();
-        let (n_links, nj, n) = (geometry.len(), radii.n_joints(), robot.dof());
+        let (n_links, nj) = (geometry.len(), radii.n_joints());
         let mut kin = KinematicsData::new(&robot);
         let mut at = |q: &[f64]| {
-            forward_kinematics(
-                &robot,
-                &mut kin,
-                DVector::from_column_slice(q).as_view(),
-                DVector::zeros(n).as_view(),
-            );
+            update(&robot, &mut kin, q);
             let shapes = placed(geometry, &kin).unwrap();
             let mut row = vec![0.0; n_links * nj];
             radii.radii_at(&kin, &shapes, &mut row);
