@@ -99,6 +99,27 @@ def test_a_pose_goal_through_clutter_is_reached_clear_by_coal_on_the_pose_by_pin
     assert "aloa.reach" in rec.title
 
 
+def reach_past_box(robot, moving, goal, velocity, planning_hold):
+    """``aloa.reach`` to the joint goal with ``moving`` (the scene's only obstacle) on a
+    line at ``velocity``."""
+    return aloa.reach(
+        robot,
+        aloa.Scene([moving]),
+        JointGoal(goal),
+        seed=1,
+        timeout=30.0,
+        d_inner=D_INNER,
+        obstacle_trajectories={0: aloa.ObstacleTrajectory.line(velocity)},
+        planning_hold=planning_hold,
+    )
+
+
+def box_distances(mesh, res, half):
+    """coal's distance between the meshes and the moving box, every 4th recorded step."""
+    poses = res.obstacle_poses[0]
+    return mesh_distances(mesh, list(enumerate(res.q))[::4], lambda k: [(poses[k], half)])
+
+
 def test_a_box_crossing_the_path_at_0_2_m_s_is_kept_off_and_the_goal_still_reached(panda):
     robot, mesh = panda
     goal = goal_config(robot)
@@ -109,22 +130,12 @@ def test_a_box_crossing_the_path_at_0_2_m_s_is_kept_off_and_the_goal_still_reach
     half = np.array([0.05, 0.05, 0.05])
     moving, _ = box(start, half)
     velocity = np.array([-0.2, 0.0, 0.0])  # across the swing, at 0.2 m/s
-    res = aloa.reach(
-        robot,
-        aloa.Scene([moving]),
-        JointGoal(goal),
-        seed=1,
-        timeout=30.0,
-        d_inner=D_INNER,
-        obstacle_trajectories={0: aloa.ObstacleTrajectory.line(velocity)},
-        planning_hold=0.3,
-    )
+    res = reach_past_box(robot, moving, goal, velocity, planning_hold=0.3)
     assert res.status == "reached", res
     poses = res.obstacle_poses[0]
     assert poses.shape == (len(res.t), 4, 4)
     assert np.allclose(poses[:, :3, 3], start + res.t[:, None] * velocity, atol=1e-12)
-    rows = list(enumerate(res.q))[::4]
-    coal_d = mesh_distances(mesh, rows, lambda k: [(poses[k], half)])
+    coal_d = box_distances(mesh, res, half)
     assert coal_d.min() > 0.0, coal_d.min()
     assert np.all(coal_d >= res.min_distances[::4] - 1e-6)
     assert coal_d.min() < 0.1  # the box did come near: the test is not vacuous
@@ -140,8 +151,8 @@ def test_a_box_passing_through_the_goal_is_waited_for_not_called_unreachable(pan
     goal is not a valid state for the first second or so. The attempts that give no plan
     then wait ``retry_wait`` each (not counted as replans), and the goal is reached once
     the box has passed; coal keeps the meshes off the box all along. With
-    ``max_replans=5`` and no wait (the behaviour before), the fifth quick retry would have
-    called the goal unreachable within a few simulated milliseconds."""
+    ``max_replans=5`` and no wait (the behaviour before), the quick retries used up the
+    replans and called the goal unreachable within a few simulated milliseconds."""
     robot, mesh = panda
     goal = goal_config(robot)
     tip = robot.tip_pose(goal)[:3, 3]
@@ -149,16 +160,7 @@ def test_a_box_passing_through_the_goal_is_waited_for_not_called_unreachable(pan
     parked, _ = box(tip, half)
     velocity = np.array([0.0, 0.1, 0.0])
     assert not aloa.StateChecker(robot, aloa.Scene([parked])).check(goal).valid
-    res = aloa.reach(
-        robot,
-        aloa.Scene([parked]),
-        JointGoal(goal),
-        seed=1,
-        timeout=30.0,
-        d_inner=D_INNER,
-        obstacle_trajectories={0: aloa.ObstacleTrajectory.line(velocity)},
-        planning_hold=0.05,
-    )
+    res = reach_past_box(robot, parked, goal, velocity, planning_hold=0.05)
     assert res.status == "reached", (res.status, res.reason)
     retries = [p for p in res.plans if p.error is not None]
     assert retries, "the goal was never held by the box: the test is vacuous"
@@ -166,9 +168,7 @@ def test_a_box_passing_through_the_goal_is_waited_for_not_called_unreachable(pan
     for before, after in zip(res.plans, res.plans[1:]):
         if before.error is not None:
             assert after.t - before.t >= 0.25 - 1e-9, (before.t, after.t)
-    poses = res.obstacle_poses[0]
-    rows = list(enumerate(res.q))[::4]
-    coal_d = mesh_distances(mesh, rows, lambda k: [(poses[k], half)])
+    coal_d = box_distances(mesh, res, half)
     assert coal_d.min() > 0.0, coal_d.min()
 
 
