@@ -47,7 +47,6 @@ import numpy as np  # noqa: E402
 import peer_aloa  # noqa: E402
 
 import aloa  # noqa: E402
-import aloa.planning  # noqa: E402
 import aloa.problems as problems  # noqa: E402
 from aloa.problems._shapes import Box  # noqa: E402
 
@@ -58,27 +57,11 @@ AFTER = 5.0  # s: ... up to this long after the crossing
 BASE_CLEAR = 0.3  # m: the box's line keeps this (horizontally) from the base axis
 
 
-def _reach(problem: problems.Problem, **options: Any) -> Any:
-    robot = peer_aloa.robot_of(problem.arm)
-    goal = aloa.planning.PoseGoal.from_matrix(np.array(problem.goal), **peer_aloa.REACH_TOLERANCES)
-    return aloa.reach(
-        robot,
-        options.pop("scene", problem.scene()),
-        goal,
-        q0=np.array(problem.q_start),
-        dt=peer_aloa.DT,
-        timeout=peer_aloa.REACH_TIMEOUT,
-        plan_margin=peer_aloa.REACH_PLAN_MARGIN,
-        seed=SEED,
-        **{**peer_aloa.SETTINGS, **peer_aloa.REACH_SETTINGS, **options},
-    )
-
-
 def crossing(problem: problems.Problem, speed: float) -> dict[str, Any] | None:
     """Where and how the box crosses: the first reach's hand half way through its first
     plan, and a horizontal velocity across the hand's way there (None if it did not reach
     or its plan has no motion)."""
-    first = _reach(problem)
+    first, _ = peer_aloa.run_reach(problem, seed=SEED)
     if not first.reached or not first.plans or first.plans[0].plan is None:
         return None
     record = first.plans[0]
@@ -158,23 +141,13 @@ def one(problem: problems.Problem, speed: float) -> dict[str, Any]:
         return {**row, "status": "skipped", "why": "the box starts within 5 cm of the arm"}
     scene = aloa.Scene([*[o.aloa() for o in problem.obstacles], box])
     moving = len(problem.obstacles)
-    wall = time.perf_counter()
-    res = _reach(
+    res, wall = peer_aloa.run_reach(
         problem,
         scene=scene,
+        seed=SEED,
         obstacle_trajectories={moving: aloa.ObstacleTrajectory.line(cross["velocity"])},
     )
-    wall = time.perf_counter() - wall
-    execution = harness.Execution(
-        t=np.array(res.t),
-        q=np.array(res.q),
-        ddq=np.array(res.ddq),
-        plan_time=float(res.planning_time),
-        status=res.status,
-        wall_time=wall,
-        info={},
-    )
-    record = harness.evaluate(problem, execution)
+    record = harness.evaluate(problem, peer_aloa.execution_of(res, wall))
     box_distance = judge_box(problem, np.array(res.q), res.obstacle_poses[moving])
     return {
         **row,

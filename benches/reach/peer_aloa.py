@@ -79,10 +79,10 @@ REACH_TIMEOUT = 20.0
 REACH_SETTINGS = {"d_self": 0.003}
 
 
-def reach_execution(problem: problems.Problem, **options: Any) -> Execution:
+def run_reach(problem: problems.Problem, scene: Any = None, **options: Any) -> tuple[Any, float]:
     """Runs ``aloa.reach`` (issue 27) on the problem: the goal pose with
-    :data:`REACH_TOLERANCES`, from the problem's start, at ``DT``, with ``SETTINGS``; its
-    record is the execution, its planning wall time (all plans) the plan time."""
+    :data:`REACH_TOLERANCES`, from the problem's start, at ``DT``, with ``SETTINGS``, among
+    ``scene`` (default: the problem's obstacles). Returns the result and its wall time."""
     reach = getattr(aloa, "reach", None)
     if reach is None:
         raise Unavailable("aloa.reach is not in this aloa (issue 27 builds it)")
@@ -93,7 +93,7 @@ def reach_execution(problem: problems.Problem, **options: Any) -> Execution:
     wall = time.perf_counter()
     result = reach(
         robot,
-        problem.scene(),
+        problem.scene() if scene is None else scene,
         goal,
         q0=np.array(problem.q_start),
         dt=DT,
@@ -101,9 +101,19 @@ def reach_execution(problem: problems.Problem, **options: Any) -> Execution:
         plan_margin=REACH_PLAN_MARGIN,
         **{**SETTINGS, **REACH_SETTINGS, **options},
     )
-    wall = time.perf_counter() - wall
+    return result, time.perf_counter() - wall
+
+
+def reach_execution(problem: problems.Problem, **options: Any) -> Execution:
+    """:func:`run_reach`'s record as the execution, its planning wall time (all plans) the
+    plan time (none without a planner)."""
+    result, wall = run_reach(problem, **options)
+    return execution_of(result, wall, reactive=options.get("planner", "") is None)
+
+
+def execution_of(result: Any, wall: float, reactive: bool = False) -> Execution:
+    """An ``aloa.reach`` result as the harness's execution."""
     s = result.summary()
-    reactive = options.get("planner", "") is None
     return Execution(
         t=np.array(result.t),
         q=np.array(result.q),
