@@ -72,6 +72,74 @@ pub(crate) struct Bvh {
     leaf_size: usize,
 }
 
+/// What a best-first traversal ([`Bvh::visit_best_first`]) asks of its caller.
+pub(crate) trait BestFirst {
+    /// A lower bound of the key of every item in the box; NaN: none of them is reached.
+    fn bound(&mut self, aabb: &Aabb) -> f64;
+    /// `true` to pass over the box and everything in it; asked when the box is queued and
+    /// again when it is reached.
+    fn skip(&mut self, aabb: &Aabb) -> bool;
+    /// The key of the item at leaf-order position `pos`; NaN: the item is not reached.
+    fn key(&mut self, pos: usize) -> f64;
+    /// The item at position `pos` reached, with its key; `false` ends the traversal.
+    fn reach(&mut self, pos: usize, key: f64) -> bool;
+}
+
+/// One entry of a best-first traversal's queue: a node with its bound, or an item with its
+/// key.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct FrontierEntry {
+    key: f64,
+    /// The order among entries of the same key: nodes first (0), then items by id
+    /// (`1 + id`; a node may hold an item of that key and a smaller id).
+    tie: u32,
+    /// The node's index, or the item's position.
+    slot: u32,
+}
+
+impl FrontierEntry {
+    fn node(index: u32, bound: f64) -> Self {
+        Self {
+            key: bound + 0.0,
+            tie: 0,
+            slot: index,
+        }
+    }
+
+    fn is_item(&self) -> bool {
+        self.tie > 0
+    }
+}
+
+impl PartialEq for FrontierEntry {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == std::cmp::Ordering::Equal
+    }
+}
+
+impl Eq for FrontierEntry {}
+
+impl PartialOrd for FrontierEntry {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for FrontierEntry {
+    /// Reversed (the standard heap pops its largest): the least key first, nodes before
+    /// items, then the smaller id.
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        other
+            .key
+            .total_cmp(&self.key)
+            .then(other.tie.cmp(&self.tie))
+            .then(other.slot.cmp(&self.slot))
+    }
+}
+
+/// The queue of a best-first traversal, kept by its caller between traversals.
+pub(crate) type Frontier = std::collections::BinaryHeap<FrontierEntry>;
+
 impl Bvh {
     /// An empty tree for leaves of at most `leaf_size` items (at least 1).
     pub fn new(leaf_size: usize) -> Self {
@@ -313,6 +381,67 @@ impl Bvh {
                 if b <= threshold {
                     stack[top] = (child, b);
                     top += 1;
+                }
+            }
+        }
+    }
+
+    /// Entries a best-first traversal ([`visit_best_first`](Self::visit_best_first)) may
+    /// hold at once, for every tree of up to the reserved number of items: each node and
+    /// each item enters at most once.
+    pub fn frontier_room(&self) -> usize {
+        self.nodes.capacity() + self.order.capacity()
+    }
+
+    /// Best-first traversal: reaches the items in ascending order of their key (ties to
+    /// the smaller item id), expanding a node only when nothing left can come before it, so
+    /// that a caller taking the first few items in order, and pruning with what it took
+    /// (`skip`), descends the tree once rather than once per item.
+    ///
+    /// `frontier` is the traversal's queue; reserve [`frontier_room`](Self::frontier_room)
+    /// in it once and no traversal allocates.
+    pub fn visit_best_first(&self, frontier: &mut Frontier, visitor: &mut impl BestFirst) {
+        frontier.clear();
+        let Some(root) = self.nodes.first() else {
+            return;
+        };
+        let root_bound = visitor.bound(&root.aabb);
+        if root_bound.is_nan() {
+            return;
+        }
+        frontier.push(FrontierEntry::node(0, root_bound));
+        while let Some(entry) = frontier.pop() {
+            if entry.is_item() {
+                if !visitor.reach(entry.slot as usize, entry.key) {
+                    return;
+                }
+                continue;
+            }
+            let node = &self.nodes[entry.slot as usize];
+            // Asked when reached, not when queued: what the visitor took since then may
+            // rule the box out.
+            if visitor.skip(&node.aabb) {
+                continue;
+            }
+            if node.is_leaf() {
+                for pos in node.items() {
+                    let key = visitor.key(pos);
+                    if !key.is_nan() {
+                        frontier.push(FrontierEntry {
+                            // -0.0 and 0.0 tie, as `<` has them.
+                            key: key + 0.0,
+                            tie: self.order[pos].saturating_add(1),
+                            slot: pos as u32,
+                        });
+                    }
+                }
+                continue;
+            }
+            for child in [entry.slot + 1, node.first] {
+                let aabb = &self.nodes[child as usize].aabb;
+                let bound = visitor.bound(aabb);
+                if !bound.is_nan() && !visitor.skip(aabb) {
+                    frontier.push(FrontierEntry::node(child, bound));
                 }
             }
         }

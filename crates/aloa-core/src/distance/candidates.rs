@@ -80,24 +80,23 @@ impl DistanceData {
         }
         let motion = self.motions[li];
         let budget = self.selection.barrier_pairs_per_cloud;
-        let tolerance = self.selection.plane_tolerance;
         self.covers.clear();
-        for pick in 0..=budget {
-            let Some(hit) =
-                obstacle.cloud_most_urgent(cloud, link, &motion, &self.covers, tolerance)
-            else {
-                break;
-            };
-            let mut pair = cloud_pair(li, oi, obstacle, link, &hit);
-            pair.beyond_budget = pick == budget;
-            let normal = obstacle
-                .pose()
-                .rotation
-                .inverse_transform_vector(&pair.proximity.normal);
+        self.picks.clear();
+        obstacle.cloud_urgent_picks(
+            cloud,
+            link,
+            &motion,
+            self.selection.plane_tolerance,
+            budget.saturating_add(1),
+            &mut self.frontier,
+            &mut self.covers,
+            &mut self.picks,
+        );
+        for k in 0..self.picks.len() {
+            let (hit, proximity) = self.picks[k];
+            let mut pair = Pair::new(li, oi, Some(hit.index as usize), proximity);
+            pair.beyond_budget = k == budget;
             self.push(pair);
-            if self.covers.len() < self.covers.capacity() {
-                self.covers.push((hit.point, normal));
-            }
         }
     }
 

@@ -12,7 +12,7 @@
 use nalgebra::Point3;
 
 use super::aabb::Aabb;
-use super::bvh::Bvh;
+use super::bvh::{BestFirst, Bvh, Frontier};
 use super::link::Capsule;
 use super::query::distance_segment_point;
 
@@ -110,6 +110,23 @@ impl CloudPoints {
             index: index as u32,
             point: *p,
         })
+    }
+
+    /// The point at leaf-order position `pos` and its index in the order given.
+    pub fn at(&self, pos: usize) -> (&Point3<f64>, u32) {
+        (&self.sorted[pos], self.bvh.order()[pos])
+    }
+
+    /// Entries a best-first traversal of the cloud's tree may hold at once, for any frame up
+    /// to the capacity.
+    pub fn frontier_room(&self) -> usize {
+        self.bvh.frontier_room()
+    }
+
+    /// A best-first traversal of the cloud's tree ([`Bvh::visit_best_first`]): the
+    /// visitor's positions are those of [`at`](Self::at).
+    pub fn visit_best_first(&self, frontier: &mut Frontier, visitor: &mut impl BestFirst) {
+        self.bvh.visit_best_first(frontier, visitor);
     }
 
     /// The nearest point to a capsule `link` (given in the cloud's frame), by the signed

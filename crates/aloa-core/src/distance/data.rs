@@ -7,10 +7,13 @@ use nalgebra::{Point3, Vector3};
 
 use crate::memory::{try_product, try_with_capacity};
 
+use super::bvh::Frontier;
+use super::cloud_points::CloudHit;
 use super::error::SceneError;
 use super::link::LinkShape;
 use super::link_motion::LinkMotion;
 use super::pair::{nearest, remeasure, Pair};
+use super::proximity::Proximity;
 use super::scene::Scene;
 use super::selection::{select, PairSelection};
 
@@ -60,6 +63,12 @@ pub struct DistanceData {
     /// pair's normal, in the cloud's frame: the tangent planes behind which the others are
     /// covered.
     pub(super) covers: Vec<(Point3<f64>, Vector3<f64>)>,
+    /// The points picked for one (link, cloud) under the barrier rule, with their pairs'
+    /// proximities.
+    pub(super) picks: Vec<(CloudHit, Proximity)>,
+    /// The queue of the best-first traversal that picks them, given room for the largest
+    /// cloud on first use.
+    pub(super) frontier: Frontier,
     /// Candidates the cap dropped at the last step.
     pub(super) dropped: usize,
     /// Links measured against the self pairs only, never against the obstacles (empty: none).
@@ -94,6 +103,8 @@ impl Clone for DistanceData {
                 covers.extend_from_slice(&self.covers);
                 covers
             },
+            picks: Vec::with_capacity(self.picks.capacity()),
+            frontier: Frontier::with_capacity(self.frontier.capacity()),
             dropped: self.dropped,
             self_only: self.self_only.clone(),
         }
@@ -150,6 +161,8 @@ impl DistanceData {
             barrier: false,
             motions: vec![LinkMotion::default(); n_links],
             covers: Vec::new(),
+            picks: Vec::new(),
+            frontier: Frontier::new(),
             dropped: 0,
             self_only: Vec::new(),
         })
@@ -177,6 +190,7 @@ impl DistanceData {
             .saturating_add(self.self_pairs.len());
         self.pairs = try_with_capacity(all.max(1), WHAT)?;
         self.covers = try_with_capacity(per_cloud, "cloud points of one pair")?;
+        self.picks = try_with_capacity(per_cloud, "cloud points of one pair")?;
         self.barrier = true;
         Ok(self)
     }

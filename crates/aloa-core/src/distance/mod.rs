@@ -51,6 +51,7 @@ mod aabb;
 mod bvh;
 mod candidates;
 mod cloud_points;
+mod cloud_urgency;
 mod convert;
 mod cylinder;
 mod data;

@@ -10,7 +10,9 @@ use super::contact_capsule_ball::contact_capsule_ball;
 use super::contact_polytope_capsule::contact_polytope_ball;
 use super::distance_segment_point::distance_segment_point;
 use crate::distance::aabb::Aabb;
+use crate::distance::bvh::{BestFirst, Frontier};
 use crate::distance::cloud_points::{CloudHit, CloudPoints};
+use crate::distance::cloud_urgency::{Covers, Urgency};
 use crate::distance::link::{Capsule, LinkShape};
 use crate::distance::link_motion::LinkMotion;
 use crate::distance::obstacle::Obstacle;
@@ -92,13 +94,8 @@ impl Obstacle {
 impl Obstacle {
     /// The cloud point of least braking-aware distance `d − T·v` to `link` (`d` the signed
     /// distance to the point's ball, `v` the speed at which `link`, moving as `motion`,
-    /// approaches it, `T` the motion's braking time), among the points not covered by
-    /// `covers`; the hit's `distance` is that metric (not the distance).
-    ///
-    /// `covers` holds picked points with their pair's normal, in the cloud's frame: a point
-    /// `P` is covered by `(q, n)` when `n · (P − q) ≤ tolerance`, i.e. it lies behind (or at
-    /// most `tolerance` in front of) the tangent plane of `q`'s ball: it is at least as far
-    /// from the link as `q`, to the tolerance.
+    /// approaches it, `T` the motion's braking time: [`Urgency`]), among the points that
+    /// `covers` does not cover; the hit's `distance` is that metric (not the distance).
     ///
     /// # Performance
     /// Branch and bound on the cloud's tree, with a lower bound of the metric over a box
@@ -109,89 +106,133 @@ impl Obstacle {
         cloud: &CloudPoints,
         link: &LinkShape,
         motion: &LinkMotion,
-        covers: &[(Point3<f64>, Vector3<f64>)],
-        tolerance: f64,
+        covers: Covers<'_>,
     ) -> Option<CloudHit> {
-        let rotation = &self.pose.rotation;
-        // The link's velocity relative to the cloud at a world point, in the cloud's frame.
-        let relative = |p: &Point3<f64>| {
-            rotation.inverse_transform_vector(&(motion.point_velocity(p) - self.point_velocity(p)))
+        let urgency = Urgency::new(self, cloud, link, motion);
+        cloud.best_by(
+            f64::INFINITY,
+            |b| covers.aabb(b),
+            |p| covers.point(p),
+            |b| urgency.bound(b),
+            |p| urgency.metric(p),
+        )
+    }
+
+    /// The first `count` points of [`cloud_most_urgent`](Self::cloud_most_urgent) picked
+    /// one after the other, each covering with its tangent plane before the next is
+    /// sought: appends each hit with its [`Proximity`] to `picks`, and its point and normal
+    /// (cloud frame) to `planes` (as far as `planes` has room).
+    ///
+    /// One best-first traversal of the cloud's tree
+    /// ([`Bvh::visit_best_first`](crate::distance::bvh::Bvh::visit_best_first)) reaches
+    /// the points in ascending metric, so the picks are those of `count` searches from the
+    /// root for the price of about one. `frontier` is its queue: if it cannot be given room
+    /// for the cloud, the searches run one by one instead.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn cloud_urgent_picks(
+        &self,
+        cloud: &CloudPoints,
+        link: &LinkShape,
+        motion: &LinkMotion,
+        tolerance: f64,
+        count: usize,
+        frontier: &mut Frontier,
+        planes: &mut Vec<(Point3<f64>, Vector3<f64>)>,
+        picks: &mut Vec<(CloudHit, Proximity)>,
+    ) {
+        let mut visit = UrgentPicks {
+            obstacle: self,
+            cloud,
+            link,
+            urgency: Urgency::new(self, cloud, link, motion),
+            tolerance,
+            left: count,
+            planes,
+            picks,
         };
-        let t_brake = motion.braking_time.max(0.0);
-        let covered = |p: &Point3<f64>| covers.iter().any(|(q, n)| n.dot(&(p - q)) <= tolerance);
-        let covered_box = |b: &Aabb| {
-            let (c, h) = (b.center(), (b.max - b.min) * 0.5);
-            covers
-                .iter()
-                .any(|(q, n)| n.dot(&(c - q)) + n.abs().dot(&h) <= tolerance)
-        };
-        match link {
-            LinkShape::Capsule(world) => {
-                let c = self.to_cloud_frame(world);
-                let (wa, wb) = (relative(&world.a), relative(&world.b));
-                let d = c.b - c.a;
-                let dd = d.norm_squared();
-                let link_box = Aabb::of_segment(&c.a, &c.b);
-                let inflate = c.radius + cloud.radius();
-                let fastest = wa.norm().max(wb.norm());
-                cloud.best_by(
-                    f64::INFINITY,
-                    covered_box,
-                    covered,
-                    |b| {
-                        let core = b.segment_lower_bound(&c.a, &c.b, &link_box);
-                        let (center, r) = (b.center(), 0.5 * (b.max - b.min).norm());
-                        // (P − C)·w(C) is linear along the axis plus r|w|, convex: its
-                        // largest value over the box and the axis is at an end.
-                        let toward = ((center - c.a).dot(&wa) + r * wa.norm())
-                            .max((center - c.b).dot(&wb) + r * wb.norm());
-                        let speed = if toward <= 0.0 {
-                            0.0
-                        } else if core > 0.0 {
-                            (toward / core).min(fastest)
-                        } else {
-                            fastest
-                        };
-                        core - inflate - t_brake * speed
-                    },
-                    |p| {
-                        let t = if dd > 1e-24 {
-                            ((p - c.a).dot(&d) / dd).clamp(0.0, 1.0)
-                        } else {
-                            0.0
-                        };
-                        let diff = c.a + d * t - p;
-                        let rho = diff.norm();
-                        let w = wa + (wb - wa) * t;
-                        let speed = if rho > 0.0 {
-                            (-diff.dot(&w) / rho).max(0.0)
-                        } else {
-                            w.norm()
-                        };
-                        rho - inflate - t_brake * speed
-                    },
-                )
-            }
-            LinkShape::Polytope(p) => {
-                let (center, radius) = p.bounding_sphere();
-                let local_center = self.pose.inverse_transform_point(&center);
-                let reach = radius + cloud.radius();
-                let spin = (motion.angular_velocity - self.motion.angular_velocity).norm();
-                let fastest = relative(&center).norm() + spin * radius;
-                cloud.best_by(
-                    f64::INFINITY,
-                    covered_box,
-                    covered,
-                    |b| b.distance_to_point(&local_center) - reach - t_brake * fastest,
-                    |q| {
-                        let world = self.pose * q;
-                        let contact = contact_polytope_ball(p, &world, cloud.radius());
-                        let w = motion.point_velocity(&contact.link_point)
-                            - self.point_velocity(&contact.link_point);
-                        contact.distance - t_brake * (-contact.normal.dot(&w)).max(0.0)
-                    },
-                )
-            }
+        if count == 0 {
+            return;
         }
+        let room = cloud.frontier_room();
+        if frontier
+            .try_reserve(room.saturating_sub(frontier.len()))
+            .is_ok()
+        {
+            cloud.visit_best_first(frontier, &mut visit);
+            return;
+        }
+        while visit.left > 0 {
+            let covers = visit.covers();
+            let Some(hit) = self.cloud_most_urgent(cloud, link, motion, covers) else {
+                break;
+            };
+            visit.pick(hit);
+        }
+    }
+}
+
+/// The state of [`Obstacle::cloud_urgent_picks`]'s traversal.
+struct UrgentPicks<'a, 'b> {
+    obstacle: &'a Obstacle,
+    cloud: &'a CloudPoints,
+    link: &'a LinkShape,
+    urgency: Urgency<'a>,
+    tolerance: f64,
+    left: usize,
+    planes: &'b mut Vec<(Point3<f64>, Vector3<f64>)>,
+    picks: &'b mut Vec<(CloudHit, Proximity)>,
+}
+
+impl UrgentPicks<'_, '_> {
+    fn covers(&self) -> Covers<'_> {
+        Covers {
+            planes: self.planes,
+            tolerance: self.tolerance,
+        }
+    }
+
+    fn pick(&mut self, hit: CloudHit) {
+        let proximity = self.obstacle.cloud_contact(self.link, &hit);
+        let normal = self
+            .obstacle
+            .pose()
+            .rotation
+            .inverse_transform_vector(&proximity.normal);
+        if self.planes.len() < self.planes.capacity() {
+            self.planes.push((hit.point, normal));
+        }
+        self.picks.push((hit, proximity));
+        self.left -= 1;
+    }
+}
+
+impl BestFirst for UrgentPicks<'_, '_> {
+    fn bound(&mut self, aabb: &Aabb) -> f64 {
+        self.urgency.bound(aabb)
+    }
+
+    fn skip(&mut self, aabb: &Aabb) -> bool {
+        self.covers().aabb(aabb)
+    }
+
+    fn key(&mut self, pos: usize) -> f64 {
+        // A point covered now stays covered (the covers only grow): it is never picked.
+        let point = self.cloud.at(pos).0;
+        if self.covers().point(point) {
+            return f64::NAN;
+        }
+        self.urgency.metric(point)
+    }
+
+    fn reach(&mut self, pos: usize, key: f64) -> bool {
+        let (point, index) = self.cloud.at(pos);
+        if !self.covers().point(point) {
+            self.pick(CloudHit {
+                distance: key,
+                index,
+                point: *point,
+            });
+        }
+        self.left > 0
     }
 }
