@@ -204,6 +204,12 @@ def test_every_piece_lies_within_its_reported_excess_of_its_mesh(measured):
             sampled = outside(surface_samples(s), meshes[link]).max()
             assert sampled <= s["excess"] + 1e-6, (name, link, sampled, s["excess"])
             worst = max(worst, s["excess"])
+        for s in pieces:
+            if s["use"] == "self":
+                # The self-collision hull's excess is measured too, and bounds it as well.
+                assert np.isfinite(s["excess"]), (name, link)
+                sampled = outside(surface_samples(s), meshes[link]).max()
+                assert sampled <= s["excess"] + 1e-6, (name, link, "self", sampled, s["excess"])
         report[link] = (len(faces), worst)
     print(f"\n{name}: " + ", ".join(f"{k} {n}x {e * 1e3:.1f} mm" for k, (n, e) in report.items()))
     assert report, name

@@ -9,6 +9,7 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::time::Instant;
 
+use aloa_core::robot::ShapeUse;
 use aloa_core::{Robot, UrdfOptions};
 
 fn main() {
@@ -55,11 +56,17 @@ fn main() {
         let _again = Robot::from_urdf_file_with(robots.join(file), &options).unwrap();
         let cached = clock.elapsed().as_secs_f64();
         let links = robot.link_geometry();
-        let mut per_link: BTreeMap<&str, (usize, f64)> = BTreeMap::new();
+        // Per link: its pieces, their worst excess, and the excess of the hull that stands
+        // for them in the self-collision pairs (a mesh cut into pieces keeps one).
+        let mut per_link: BTreeMap<&str, (usize, f64, Option<f64>)> = BTreeMap::new();
         for (k, n) in links.names().iter().enumerate() {
-            let e = per_link.entry(n.as_str()).or_insert((0, 0.0));
-            e.0 += 1;
+            let e = per_link.entry(n.as_str()).or_insert((0, 0.0, None));
             let x = links.excess(k);
+            if links.usage(k) == ShapeUse::SelfCollision {
+                e.2 = Some(x);
+                continue;
+            }
+            e.0 += 1;
             e.1 = if x.is_nan() { e.1 } else { e.1.max(x) };
         }
         println!(
@@ -68,9 +75,12 @@ fn main() {
             links.len(),
             robot.self_collision().pairs().len()
         );
-        for (link, (pieces, excess)) in per_link {
+        for (link, (pieces, excess, stand_in)) in per_link {
+            let stand_in = stand_in.map_or(String::new(), |x| {
+                format!(", its self-collision hull {:.1} mm", x * 1e3)
+            });
             println!(
-                "  {link:32} {pieces:2} pieces, excess {:.2} mm",
+                "  {link:32} {pieces:2} pieces, excess {:.2} mm{stand_in}",
                 excess * 1e3
             );
         }

@@ -351,6 +351,17 @@ fn piece_of(solid: &MeshSolid, part: &Part, options: &DecomposeOptions) -> Conve
     piece_of_hull(solid, &part.hull, options)
 }
 
+/// `hull` (grown by `margin`) as a piece, with its excess over `solid` measured: the mesh's
+/// hull that stands for a mesh cut into pieces in the self-collision pairs.
+pub(crate) fn measured_piece(solid: &MeshSolid, hull: SolidHull, margin: f64) -> ConvexPiece {
+    let e = excess(&triangles_of(&hull), margin, solid, &ExcessOptions::STAND_IN);
+    ConvexPiece {
+        hull,
+        margin,
+        excess: e.value,
+    }
+}
+
 /// `hull` simplified to the vertex budget (within a sixth of the bound, so that growing
 /// costs little of it), grown and measured; if the growth puts it past the bound, the
 /// budget is doubled, twice at most (a curved piece needs more vertices than a flat one).

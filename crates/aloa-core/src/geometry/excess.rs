@@ -62,6 +62,14 @@ impl ExcessOptions {
         floor: 5e-4,
         max_evaluations: 200_000,
     };
+    /// What a mesh's hull standing in for its pieces in the self-collision pairs reports
+    /// (often centimetres out, where 1 mm tells enough): 1 mm above the excess, resolved
+    /// down to 1.5 mm.
+    pub const STAND_IN: Self = Self {
+        tolerance: 1e-3,
+        floor: 1.5e-3,
+        max_evaluations: 20_000,
+    };
     /// What the decomposition's search compares cuts by: 1 mm, resolved down to 1.5 mm.
     pub const SEARCH: Self = Self {
         tolerance: 1e-3,

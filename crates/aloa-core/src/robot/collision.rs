@@ -207,8 +207,9 @@ fn shapes(
                     for piece in pieces {
                         out.push((placed(&piece.hull, piece.margin)?, piece.excess, usage));
                     }
-                    if let Some((hull, margin)) = whole {
-                        out.push((placed(hull, *margin)?, f64::NAN, ShapeUse::SelfCollision));
+                    if let Some(whole) = whole {
+                        let shape = placed(&whole.hull, whole.margin)?;
+                        out.push((shape, whole.excess, ShapeUse::SelfCollision));
                     }
                     out
                 }

@@ -17,7 +17,7 @@ use nalgebra::{Point3, Vector3};
 
 use super::mesh::{read_mesh, MeshData};
 use crate::error::UrdfError;
-use crate::geometry::decompose::piece_of_hull;
+use crate::geometry::decompose::{measured_piece, piece_of_hull};
 use crate::geometry::{
     convex_hull, decompose, simplify, ConvexPiece, DecomposeOptions, Hull, MeshSolid, SolidHull,
 };
@@ -43,9 +43,9 @@ pub enum MeshShape {
 /// A mesh made into convex shapes, in the mesh's frame.
 #[derive(Clone, Debug)]
 pub(crate) enum BuiltMesh {
-    /// Polyhedra with their growth and excess; with more than one, the mesh's hull (and
-    /// its growth), which stands for it in the self-collision pairs.
-    Pieces(Vec<ConvexPiece>, Option<(SolidHull, f64)>),
+    /// Polyhedra with their growth and excess; with more than one, the mesh's hull (with
+    /// its growth and excess), which stands for it in the self-collision pairs.
+    Pieces(Vec<ConvexPiece>, Option<ConvexPiece>),
     /// The mesh spans no volume (a flat or degenerate mesh, or a capsule was asked for):
     /// its points, made into a flat hull or a capsule by the caller.
     Points(Vec<Point3<f64>>),
@@ -180,7 +180,9 @@ fn build(
     match shape {
         MeshShape::Pieces => match decompose(&solid, options, progress).map_err(interrupted)? {
             Some(pieces) if pieces.len() > 1 => {
-                Ok(BuiltMesh::Pieces(pieces, Some(simplified(&hull, options))))
+                let (whole, margin) = simplified(&hull, options);
+                let whole = measured_piece(&solid, whole, margin);
+                Ok(BuiltMesh::Pieces(pieces, Some(whole)))
             }
             Some(pieces) => Ok(BuiltMesh::Pieces(pieces, None)),
             None => Ok(BuiltMesh::Points(mesh.vertices)),
