@@ -172,6 +172,37 @@ def test_a_box_passing_through_the_goal_is_waited_for_not_called_unreachable(pan
     assert coal_d.min() > 0.0, coal_d.min()
 
 
+def test_in_a_still_scene_a_partial_plan_is_searched_again_not_followed(panda):
+    # Budgets too short for the way round the shelf board: each search stops partway. The
+    # arm holds where it is while the next one, with twice the budget, searches again.
+    robot, _ = panda
+    scene, _ = clutter()
+    res = aloa.reach(
+        robot,
+        scene,
+        JointGoal(goal_config(robot)),
+        seed=5,
+        timeout=10.0,
+        plan_time=0.003,
+        max_replans=4,
+        d_inner=D_INNER,
+        planning_hold=0.05,
+    )
+    partial = [p for p in res.plans if p.plan is not None and not p.plan.solved]
+    # The case is what it means to be: searches that went partway and were kept.
+    assert any(len(p.plan.waypoints) >= 2 for p in partial), [p.reason for p in res.plans]
+    q = np.asarray(res.q)
+    for k, record in enumerate(res.plans):
+        if record in partial:
+            assert record.started is None and record.error.startswith("no plan"), record.error
+            nxt = res.plans[k + 1].t if k + 1 < len(res.plans) else res.duration
+            # Held, not moved, from the search to the next one.
+            rows = (np.asarray(res.t) >= record.t) & (np.asarray(res.t) <= nxt)
+            assert np.abs(q[rows] - q[rows][0]).max() < 1e-3
+            if k + 1 < len(res.plans):
+                assert res.plans[k + 1].reason == "retry"
+
+
 def test_goals_out_of_reach_or_in_collision_are_statuses_with_the_typed_error(panda):
     robot, _ = panda
     scene, _ = clutter()

@@ -14,8 +14,9 @@ REACH_STATUSES = ("reached", "blocked", "timeout", "unreachable", "invalid_start
 
 #: Why a plan was made (``PlanRecord.reason``): the first one; after the arm was held back
 #: for ``blocked_time``; after the plan ahead was found in collision with the live scene;
-#: at the end of a partial plan (the planner's best within its budget); after an attempt
-#: that gave no plan.
+#: at the end of a partial plan (the planner's best within its budget, followed only with
+#: moving obstacles); after an attempt that gave no plan (or, in a still scene, a partial
+#: one).
 PLAN_REASONS = ("start", "blocked", "invalid", "partial", "retry")
 
 

@@ -83,7 +83,9 @@ def reach(
     joint error to the plan above ``blocked_error`` (rad) for ``blocked_time`` s; invalid:
     every ``check_period`` s (with moving obstacles), the plan's next ``check_horizon`` s fail
     a certificate on the live scene at ``d_inner + barrier_margin``. Then the arm brakes to
-    rest under cbf and a new plan is made from there, at most ``max_replans`` times. With
+    rest under cbf and a new plan is made from there, at most ``max_replans`` times. A plan
+    that stops short of the goal is followed only with moving obstacles; in a still scene
+    the arm holds and the next attempt searches again. With
     moving obstacles, an attempt that gives no plan (the goal or the start held by an
     obstacle passing by) holds the arm ``retry_wait`` s and tries again, until ``timeout``;
     such attempts do not count towards ``max_replans``.
@@ -259,6 +261,12 @@ def reach(
             return None
         if len(p.waypoints) < 2 or p.duration == 0:
             record.error = f"no plan to execute ({p.status}, {p.planner_status})"
+            return None
+        if not p.solved and not moving:
+            # In a still scene a partial plan leads wherever the search stopped, and
+            # following it costs seconds: the next attempt searches again, from here, with
+            # twice the budget (measured on the reach benchmark: benches/RESULTS.md).
+            record.error = f"no plan reached the goal ({p.status}, {p.planner_status})"
             return None
         return p
 
