@@ -56,9 +56,8 @@ impl<'a> Urgency<'a> {
         let pose = obstacle.pose();
         // The link's velocity relative to the cloud at a world point, in the cloud's frame.
         let relative = |p: &Point3<f64>| {
-            pose.rotation.inverse_transform_vector(
-                &(motion.point_velocity(p) - obstacle.point_velocity(p)),
-            )
+            pose.rotation
+                .inverse_transform_vector(&(motion.point_velocity(p) - obstacle.point_velocity(p)))
         };
         let t_brake = motion.braking_time.max(0.0);
         match link {
@@ -156,7 +155,10 @@ impl<'a> Urgency<'a> {
                 let (t0, t1) = if *dd > 1e-24 {
                     let mid = (center - a).dot(d) / dd;
                     let spread = d.abs().dot(&half) / dd;
-                    ((mid - spread).clamp(0.0, 1.0), (mid + spread).clamp(0.0, 1.0))
+                    (
+                        (mid - spread).clamp(0.0, 1.0),
+                        (mid + spread).clamp(0.0, 1.0),
+                    )
                 } else {
                     (0.0, 0.0)
                 };
@@ -221,8 +223,8 @@ mod tests {
     use super::*;
     use crate::distance::bvh::Frontier;
     use crate::distance::cloud_points::CloudHit;
-    use crate::distance::motion::ObstacleMotion;
     use crate::distance::link::Capsule;
+    use crate::distance::motion::ObstacleMotion;
     use crate::distance::query::contact_capsule_ball;
     use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 
@@ -254,7 +256,11 @@ mod tests {
                 0 => Point3::from(rng.vector(0.3)),
                 1 => {
                     let (u, v) = ((i % side) as f64, (i / side) as f64);
-                    tilt * Point3::new(0.6 * u / side as f64 - 0.3, 0.6 * v / side as f64 - 0.3, 0.0)
+                    tilt * Point3::new(
+                        0.6 * u / side as f64 - 0.3,
+                        0.6 * v / side as f64 - 0.3,
+                        0.0,
+                    )
                 }
                 2 => tilt * Point3::new(0.8 * i as f64 / n as f64 - 0.4, 0.0, 0.0),
                 _ => Point3::new(0.01 * (i % 3) as f64, 0.0, 0.0),
@@ -319,11 +325,18 @@ mod tests {
             let h = 1e-7;
             for p in &points {
                 let d = contact_capsule_ball(c, p, r).distance;
-                let (a1, b1) = (c.a + m.point_velocity(&c.a) * h, c.b + m.point_velocity(&c.b) * h);
+                let (a1, b1) = (
+                    c.a + m.point_velocity(&c.a) * h,
+                    c.b + m.point_velocity(&c.b) * h,
+                );
                 let d1 = contact_capsule_ball(&Capsule::new(a1, b1, c.radius), p, r).distance;
                 let approach = (-(d1 - d) / h).max(0.0);
                 let expected = d - m.braking_time * approach;
-                assert!((u.metric(p) - expected).abs() < 1e-5, "{} vs {expected}", u.metric(p));
+                assert!(
+                    (u.metric(p) - expected).abs() < 1e-5,
+                    "{} vs {expected}",
+                    u.metric(p)
+                );
             }
         }
     }
@@ -352,7 +365,13 @@ mod tests {
 
     /// The picks by brute force: each time the point of least metric (ties: the smaller
     /// index) among those no picked point's tangent plane covers.
-    fn brute_force_picks(o: &Obstacle, shape: &LinkShape, m: &LinkMotion, tolerance: f64, count: usize) -> Vec<u32> {
+    fn brute_force_picks(
+        o: &Obstacle,
+        shape: &LinkShape,
+        m: &LinkMotion,
+        tolerance: f64,
+        count: usize,
+    ) -> Vec<u32> {
         let cloud = o.cloud().unwrap();
         let u = Urgency::new(o, cloud, shape, m);
         let points = match o.shape() {
@@ -362,13 +381,27 @@ mod tests {
         let mut planes: Vec<(Point3<f64>, Vector3<f64>)> = Vec::new();
         let mut picks = Vec::new();
         for _ in 0..count {
-            let covers = Covers { planes: &planes, tolerance };
+            let covers = Covers {
+                planes: &planes,
+                tolerance,
+            };
             let best = (0..points.len())
                 .filter(|&i| !covers.point(&points[i]))
-                .min_by(|&i, &j| u.metric(&points[i]).total_cmp(&u.metric(&points[j])).then(i.cmp(&j)));
+                .min_by(|&i, &j| {
+                    u.metric(&points[i])
+                        .total_cmp(&u.metric(&points[j]))
+                        .then(i.cmp(&j))
+                });
             let Some(i) = best else { break };
-            let hit = CloudHit { distance: u.metric(&points[i]), index: i as u32, point: points[i] };
-            let normal = o.pose().rotation.inverse_transform_vector(&o.cloud_contact(shape, &hit).normal);
+            let hit = CloudHit {
+                distance: u.metric(&points[i]),
+                index: i as u32,
+                point: points[i],
+            };
+            let normal = o
+                .pose()
+                .rotation
+                .inverse_transform_vector(&o.cloud_contact(shape, &hit).normal);
             planes.push((points[i], normal));
             picks.push(i as u32);
         }
@@ -390,16 +423,37 @@ mod tests {
             let cloud = o.cloud().unwrap();
             let mut planes = Vec::with_capacity(count);
             let mut picks = Vec::with_capacity(count);
-            o.cloud_urgent_picks(cloud, &shape, &m, tolerance, count, &mut frontier, &mut planes, &mut picks);
+            o.cloud_urgent_picks(
+                cloud,
+                &shape,
+                &m,
+                tolerance,
+                count,
+                &mut frontier,
+                &mut planes,
+                &mut picks,
+            );
             let got: Vec<u32> = picks.iter().map(|(h, _)| h.index).collect();
-            assert_eq!(got, brute_force_picks(&o, &shape, &m, tolerance, count), "trial {trial}");
+            assert_eq!(
+                got,
+                brute_force_picks(&o, &shape, &m, tolerance, count),
+                "trial {trial}"
+            );
             // The searches from the root, one per pick, agree (the fallback path).
             let mut one_by_one = Vec::new();
             let mut seq_planes: Vec<(Point3<f64>, Vector3<f64>)> = Vec::new();
             for _ in 0..count {
-                let covers = Covers { planes: &seq_planes, tolerance };
-                let Some(hit) = o.cloud_most_urgent(cloud, &shape, &m, covers) else { break };
-                let normal = o.pose().rotation.inverse_transform_vector(&o.cloud_contact(&shape, &hit).normal);
+                let covers = Covers {
+                    planes: &seq_planes,
+                    tolerance,
+                };
+                let Some(hit) = o.cloud_most_urgent(cloud, &shape, &m, covers) else {
+                    break;
+                };
+                let normal = o
+                    .pose()
+                    .rotation
+                    .inverse_transform_vector(&o.cloud_contact(&shape, &hit).normal);
                 seq_planes.push((hit.point, normal));
                 one_by_one.push(hit);
             }

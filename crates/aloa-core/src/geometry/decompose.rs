@@ -354,7 +354,12 @@ fn piece_of(solid: &MeshSolid, part: &Part, options: &DecomposeOptions) -> Conve
 /// `hull` (grown by `margin`) as a piece, with its excess over `solid` measured: the mesh's
 /// hull that stands for a mesh cut into pieces in the self-collision pairs.
 pub(crate) fn measured_piece(solid: &MeshSolid, hull: SolidHull, margin: f64) -> ConvexPiece {
-    let e = excess(&triangles_of(&hull), margin, solid, &ExcessOptions::STAND_IN);
+    let e = excess(
+        &triangles_of(&hull),
+        margin,
+        solid,
+        &ExcessOptions::STAND_IN,
+    );
     ConvexPiece {
         hull,
         margin,
