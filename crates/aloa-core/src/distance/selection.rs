@@ -100,7 +100,10 @@
 //!
 //! **Cost**: every obstacle is measured once per link, and every listed pair gets its
 //! barrier's point Jacobian, so a `cbf` step grows linearly with the number of obstacles; a
-//! cloud costs a tree search per pick (`O(log N)`), not a pair per point.
+//! cloud costs one best-first traversal of its tree per link (the picks reached in order of
+//! urgency), not a pair per point — though a traversal that ends with fewer picks than the
+//! budget reads every box that no single tangent plane covers, most of a nearby cloud's
+//! tree (`benches/RESULTS.md`).
 
 use super::error::SceneError;
 use super::Pair;

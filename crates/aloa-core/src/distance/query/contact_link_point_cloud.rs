@@ -140,6 +140,9 @@ impl Obstacle {
         planes: &mut Vec<(Point3<f64>, Vector3<f64>)>,
         picks: &mut Vec<(CloudHit, Proximity)>,
     ) {
+        if count == 0 {
+            return;
+        }
         let mut visit = UrgentPicks {
             obstacle: self,
             cloud,
@@ -150,9 +153,6 @@ impl Obstacle {
             planes,
             picks,
         };
-        if count == 0 {
-            return;
-        }
         let room = cloud.frontier_room();
         if frontier
             .try_reserve(room.saturating_sub(frontier.len()))

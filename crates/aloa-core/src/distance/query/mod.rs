@@ -18,7 +18,7 @@
 //! | `contact_polytope_polytope.rs` | `contact_polytope_polytope` | GJK apart, face normals and edge pairs inside |
 //! | `contact_polytope_cylinder.rs` | `contact_polytope_cylinder` | GJK apart (certified), the cylinder's separating directions inside |
 //! | `contact_link_obstacle.rs` | [`Obstacle::contact`](super::Obstacle::contact), [`Obstacle::distance`](super::Obstacle::distance) | picks the query for a link's and an obstacle's shapes |
-//! | `contact_link_point_cloud.rs` | the cloud searches of [`DistanceData`](super::DistanceData) | a branch and bound over the cloud's tree, each point a ball |
+//! | `contact_link_point_cloud.rs` | the cloud searches of [`DistanceData`](super::DistanceData) | branch and bound, or one best-first traversal (the barrier rule's picks), over the cloud's tree; each point a ball |
 //! | `contact_link_link.rs` | [`contact_link_link`], [`distance_link_link`] | a self-collision pair, by the queries above |
 //!
 //! The closed forms are our own (in nalgebra): they need signed distances, a defined normal
