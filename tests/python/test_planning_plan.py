@@ -210,6 +210,52 @@ def test_ctrl_c_during_planning_keeps_the_partial_plan():
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
 
 
+# Every listed planner on the ring problem, then Ctrl-C during a PRM search, in a process of
+# its own: a search that never ends (the PRM planners evaluate the termination condition on
+# a thread of their own, and a Python condition deadlocked there) fails here, not hangs.
+EVERY_PLANNER = r"""
+import os, signal, sys, threading, time
+sys.path.insert(0, sys.argv[1])
+import aloa
+from aloa.planning import PLANNERS
+import test_planning_plan as t
+robot, scene, start, goal = t.ring_problem()
+for name in PLANNERS:
+    t0 = time.perf_counter()
+    p = aloa.plan(robot, scene, start, goal, name, time_limit=0.2, seed=1)
+    print(name, p.status, time.perf_counter() - t0, flush=True)
+timer = threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT))
+timer.start()
+t0 = time.perf_counter()
+try:
+    aloa.plan(robot, scene, start, goal, "PRM", time_limit=60.0)
+    print("ctrl-c missed", flush=True)
+except aloa.Interrupted as e:
+    print("ctrl-c", e.plan.status, time.perf_counter() - t0, flush=True)
+"""
+
+
+def test_every_listed_planner_ends_within_its_budget_and_on_ctrl_c():
+    import subprocess
+    import sys
+
+    here = os.path.dirname(os.path.abspath(__file__))
+    out = subprocess.run(
+        [sys.executable, "-c", EVERY_PLANNER, here],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert out.returncode == 0, out.stderr[-2000:]
+    lines = [line.split() for line in out.stdout.splitlines()]
+    ended = {name: (status, float(t)) for name, status, t in lines[:-1]}
+    assert set(ended) == set(aloa.planning.PLANNERS), out.stdout
+    for name, (status, elapsed) in ended.items():
+        # The ring cannot be left: every search ends by its 0.2 s budget.
+        assert status == "timeout" and elapsed < 5.0, (name, status, elapsed)
+    assert lines[-1][:2] == ["ctrl-c", "interrupted"] and float(lines[-1][2]) < 10.0, lines[-1]
+
+
 def test_bad_input_is_a_clear_error(panda):
     robot, _ = panda
     scene, _ = clutter()

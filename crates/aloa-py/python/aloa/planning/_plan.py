@@ -369,7 +369,7 @@ def plan(
         search.setRange(float(planner_range))
     ss.setPlanner(search)
 
-    stop = {"flag": False}
+    stop: dict[str, Any] = {"flag": False}
     previous = None
     if threading.current_thread() is threading.main_thread():
         current = signal.getsignal(signal.SIGINT)
@@ -378,6 +378,8 @@ def plan(
 
             def on_sigint(signum, frame):
                 stop["flag"] = True
+                if "ptc" in stop:
+                    stop["ptc"].terminate()
 
             signal.signal(signal.SIGINT, on_sigint)
     try:
@@ -385,10 +387,11 @@ def plan(
         def stopped() -> bool:
             return stop["flag"]
 
-        ptc = ob.plannerOrTerminationCondition(
-            ob.timedPlannerTerminationCondition(float(time_limit)),
-            ob.PlannerTerminationCondition(stopped),
-        )
+        # A condition of C++ parts only: the PRM planners evaluate it on a thread of their
+        # own, which cannot take the GIL that solve() holds, so a Python callable there
+        # deadlocks the search. Ctrl-C ends it through terminate() instead.
+        ptc = ob.timedPlannerTerminationCondition(float(time_limit))
+        stop["ptc"] = ptc
         motion.stopped = stopped
         t = time.perf_counter()
         motion.deadline = t + float(time_limit)
