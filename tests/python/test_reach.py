@@ -172,35 +172,38 @@ def test_a_box_passing_through_the_goal_is_waited_for_not_called_unreachable(pan
     assert coal_d.min() > 0.0, coal_d.min()
 
 
-def test_in_a_still_scene_a_partial_plan_is_searched_again_not_followed(panda):
-    # Budgets too short for the way round the shelf board: each search stops partway. The
-    # arm holds where it is while the next one, with twice the budget, searches again.
-    robot, _ = panda
-    scene, _ = clutter()
+def test_in_a_still_scene_a_partial_plan_is_searched_again_not_followed():
+    # An arm threaded through a ring it cannot leave, its goal beyond: every search stops
+    # partway. The arm holds where it is while the next one, with twice the budget,
+    # searches again, every second time with the retry planner.
+    from test_planning_plan import ring_problem
+
+    robot, scene, start, goal = ring_problem()
     res = aloa.reach(
         robot,
         scene,
-        JointGoal(goal_config(robot)),
+        JointGoal(goal),
+        q0=start,
         seed=5,
         timeout=10.0,
-        plan_time=0.003,
+        plan_time=0.05,
         max_replans=4,
-        d_inner=D_INNER,
+        d_inner=0.005,
         planning_hold=0.05,
     )
+    assert res.status == "blocked" and not res.reached, res.reason
     partial = [p for p in res.plans if p.plan is not None and not p.plan.solved]
+    assert len(partial) == len(res.plans) == 5
     # The case is what it means to be: searches that went partway and were kept.
     assert any(len(p.plan.waypoints) >= 2 for p in partial), [p.reason for p in res.plans]
-    q = np.asarray(res.q)
-    for k, record in enumerate(res.plans):
-        if record in partial:
-            assert record.started is None and record.error.startswith("no plan"), record.error
-            nxt = res.plans[k + 1].t if k + 1 < len(res.plans) else res.duration
-            # Held, not moved, from the search to the next one.
-            rows = (np.asarray(res.t) >= record.t) & (np.asarray(res.t) <= nxt)
-            assert np.abs(q[rows] - q[rows][0]).max() < 1e-3
-            if k + 1 < len(res.plans):
-                assert res.plans[k + 1].reason == "retry"
+    q, t = np.asarray(res.q), np.asarray(res.t)
+    for record in res.plans:
+        assert record.started is None and record.error.startswith("no plan"), record.error
+    # Held, not moved, through every search.
+    assert np.abs(q - start).max() < 1e-3
+    assert [p.reason for p in res.plans] == ["start"] + ["retry"] * 4
+    assert [p.plan.planner for p in res.plans] == ["RRTConnect", "BKPIECE1"] * 2 + ["RRTConnect"]
+    assert t[-1] > 0.0
 
 
 def test_goals_out_of_reach_or_in_collision_are_statuses_with_the_typed_error(panda):

@@ -23,7 +23,7 @@ from ._aloa import Interrupted, MotionValidator, StateChecker
 from ._reach_reactive import ProgressWatch
 from ._reach_result import PLAN_REASONS, REACH_STATUSES, PlanRecord, ReachResult
 from ._reach_run import _Goal, _goal_of, _positive, _predicted_scene, _Run, _Timeout
-from .planning import InvalidGoal, InvalidStart
+from .planning import PLANNERS, InvalidGoal, InvalidStart
 from .planning import plan as make_plan
 
 __all__ = ["PLAN_REASONS", "REACH_STATUSES", "PlanRecord", "ReachResult", "reach"]
@@ -39,6 +39,7 @@ def reach(
     dt: float = 0.001,
     timeout: float = 30.0,
     planner: str | None = "RRTConnect",
+    retry_planner: str | None = "BKPIECE1",
     plan_time: float = 1.0,
     max_replans: int = 5,
     seed: int | None = None,
@@ -69,6 +70,9 @@ def reach(
     tolerances are what ``"reached"`` is judged by (a joint goal: ``joint_tolerance``).
     ``planner``: an OMPL planner name (:data:`aloa.planning.PLANNERS`), each plan given
     ``plan_time`` s (doubled after each attempt that gave none, up to 4x), seeded by ``seed``;
+    after an attempt that gave none, every second one uses ``retry_planner`` instead (a
+    planner that searches differently: BKPIECE1 found the way into UR5 cages that
+    RRT-Connect did not; None: ``planner`` throughout);
     ``plan_options``: more keywords for :func:`aloa.plan`. ``planner=None``: no planner, the
     goal run of :func:`aloa.run_goal` (the reactive mode). ``obstacle_trajectories``:
     ``{index: aloa.ObstacleTrajectory}`` as ``simulate`` takes it. ``**settings``: the
@@ -123,6 +127,8 @@ def reach(
     retry_wait = _positive("retry_wait", retry_wait)
     if planning_hold != "wall":
         planning_hold = _positive("planning_hold", planning_hold, allow_zero=True)
+    if retry_planner is not None and retry_planner not in PLANNERS:
+        raise ValueError(f"retry_planner: one of {PLANNERS} or None, got {retry_planner!r}")
     if not isinstance(max_replans, int) or isinstance(max_replans, bool) or max_replans < 0:
         raise ValueError(f"max_replans: expected an integer >= 0, got {max_replans!r}")
     n = robot.dof
@@ -212,12 +218,14 @@ def reach(
         # when none is left, mostly within tens of milliseconds).
         extra.setdefault("simplify_time", budget)
         try:
+            # After a failure, every second attempt searches with the other planner.
+            name = retry_planner if retry_planner and failures % 2 == 1 else planner
             p = make_plan(
                 planning_robot,
                 planning_scene,
                 q_start,
                 goal,
-                planner,
+                name,
                 time_limit=budget,
                 seed=None if seed is None else seed + len(plans) - 1,
                 clearance=c,

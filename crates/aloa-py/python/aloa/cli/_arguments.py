@@ -342,6 +342,11 @@ def _parser() -> argparse.ArgumentParser:
         default="RRTConnect",
         help="an OMPL geometric planner (RRTConnect), or none: the reactive goal run",
     )
+    rc.add_argument(
+        "--retry-planner",
+        default="BKPIECE1",
+        help="every second search after a failed one (BKPIECE1), or none: --planner throughout",
+    )
     rc.add_argument("--plan-time", type=POSITIVE, default=1.0, help="s per plan (1.0)")
     rc.add_argument("--max-replans", type=COUNT, default=5, help="(5)")
     rc.add_argument("--seed", type=COUNT, default=None, help="the planner's seed")

@@ -75,6 +75,7 @@ def reach_command(args: argparse.Namespace) -> int:
             )
     settings = {} if args.d_inner is None else {"d_inner": args.d_inner}
     planner = None if args.planner.lower() == "none" else args.planner
+    retry_planner = None if args.retry_planner.lower() == "none" else args.retry_planner
     folder = OutputFolder(args.out, "reach")
     folder.start_run()
     interrupted = False
@@ -86,6 +87,7 @@ def reach_command(args: argparse.Namespace) -> int:
             dt=args.dt,
             timeout=args.timeout,
             planner=planner,
+            retry_planner=retry_planner,
             plan_time=args.plan_time,
             max_replans=args.max_replans,
             seed=args.seed,
