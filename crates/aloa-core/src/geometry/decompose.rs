@@ -351,15 +351,29 @@ fn piece_of(solid: &MeshSolid, part: &Part, options: &DecomposeOptions) -> Conve
     piece_of_hull(solid, &part.hull, options)
 }
 
-/// `hull` (grown by `margin`) as a piece, with its excess over `solid` measured: the mesh's
-/// hull that stands for a mesh cut into pieces in the self-collision pairs.
-pub(crate) fn measured_piece(solid: &MeshSolid, hull: SolidHull, margin: f64) -> ConvexPiece {
-    let e = excess(
-        &triangles_of(&hull),
-        margin,
-        solid,
-        &ExcessOptions::STAND_IN,
-    );
+/// `hull` simplified to `budget` vertices within a sixth of the bound (so that growing
+/// costs little of it), with the growth that contains it again; as it is, not grown, where
+/// it cannot be simplified.
+pub(crate) fn simplified_hull(
+    hull: &SolidHull,
+    budget: usize,
+    options: &DecomposeOptions,
+) -> (SolidHull, f64) {
+    match simplify(hull, budget, options.bound / 6.0) {
+        Some(s) => (s.hull, s.margin),
+        None => (hull.clone(), 0.0),
+    }
+}
+
+/// `hull` (grown by `margin`) as a piece, with its excess over `solid` measured to
+/// `resolution`.
+pub(crate) fn measured_piece(
+    solid: &MeshSolid,
+    hull: SolidHull,
+    margin: f64,
+    resolution: &ExcessOptions,
+) -> ConvexPiece {
+    let e = excess(&triangles_of(&hull), margin, solid, resolution);
     ConvexPiece {
         hull,
         margin,
@@ -377,20 +391,12 @@ pub(crate) fn piece_of_hull(
 ) -> ConvexPiece {
     let mut budget = options.max_vertices;
     loop {
-        let (kept, margin) = match simplify(hull, budget, options.bound / 6.0) {
-            Some(s) => (s.hull, s.margin),
-            None => (hull.clone(), 0.0),
-        };
-        let e = excess(&triangles_of(&kept), margin, solid, &ExcessOptions::REPORT);
-        let piece = ConvexPiece {
-            hull: kept,
-            margin,
-            excess: e.value,
-        };
-        if e.value <= options.bound
+        let (kept, margin) = simplified_hull(hull, budget, options);
+        let piece = measured_piece(solid, kept, margin, &ExcessOptions::REPORT);
+        if piece.excess <= options.bound
             || margin == 0.0
             || budget >= 4 * options.max_vertices
-            || e.value - margin > options.bound
+            || piece.excess - margin > options.bound
         {
             return piece;
         }

@@ -17,9 +17,9 @@ use nalgebra::{Point3, Vector3};
 
 use super::mesh::{read_mesh, MeshData};
 use crate::error::UrdfError;
-use crate::geometry::decompose::{measured_piece, piece_of_hull};
+use crate::geometry::decompose::{measured_piece, piece_of_hull, simplified_hull};
 use crate::geometry::{
-    convex_hull, decompose, simplify, ConvexPiece, DecomposeOptions, Hull, MeshSolid, SolidHull,
+    convex_hull, decompose, ConvexPiece, DecomposeOptions, ExcessOptions, Hull, MeshSolid,
 };
 
 /// What a `<mesh>` collision element becomes.
@@ -167,7 +167,7 @@ fn build(
     };
     let Some(solid) = solid else {
         // Vertices without triangles: the hull, its excess not measurable.
-        let (hull, margin) = simplified(&hull, options);
+        let (hull, margin) = simplified_hull(&hull, options.max_vertices, options);
         return Ok(BuiltMesh::Pieces(
             vec![ConvexPiece {
                 hull,
@@ -180,8 +180,10 @@ fn build(
     match shape {
         MeshShape::Pieces => match decompose(&solid, options, progress).map_err(interrupted)? {
             Some(pieces) if pieces.len() > 1 => {
-                let (whole, margin) = simplified(&hull, options);
-                let whole = measured_piece(&solid, whole, margin);
+                // The hull that stands for the pieces in the self pairs, often centimetres
+                // out: measured to 1 mm.
+                let (whole, margin) = simplified_hull(&hull, options.max_vertices, options);
+                let whole = measured_piece(&solid, whole, margin, &ExcessOptions::STAND_IN);
                 Ok(BuiltMesh::Pieces(pieces, Some(whole)))
             }
             Some(pieces) => Ok(BuiltMesh::Pieces(pieces, None)),
@@ -194,14 +196,5 @@ fn build(
             }
             Ok(BuiltMesh::Pieces(vec![piece], None))
         }
-    }
-}
-
-/// `hull` simplified to the options' vertex budget (within a sixth of the bound where
-/// that suffices), with its growth.
-fn simplified(hull: &SolidHull, options: &DecomposeOptions) -> (SolidHull, f64) {
-    match simplify(hull, options.max_vertices, options.bound / 6.0) {
-        Some(s) => (s.hull, s.margin),
-        None => (hull.clone(), 0.0),
     }
 }
