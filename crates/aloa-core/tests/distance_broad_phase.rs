@@ -13,7 +13,7 @@
 mod common;
 
 use aloa_core::distance::{
-    DistanceData, LinkPolytope, LinkShape, Obstacle, ObstacleShape, PairSelection,
+    Capsule, DistanceData, LinkPolytope, LinkShape, Obstacle, ObstacleShape, PairSelection,
 };
 use aloa_core::Scene;
 use common::geometry::ref_point_segment;
@@ -455,4 +455,49 @@ fn point_cloud_errors_leave_the_scene_unchanged() {
         ..PairSelection::default()
     };
     assert!(DistanceData::with_selection(1, &scene, bad).is_err());
+}
+
+/// Found by the random-scene property test: two balls, one capsule link, nothing within
+/// the cutoff. The nearer ball's own box bound (0.22 m away) is under the cutoff of
+/// 0.12 m, but the bound of a tree box that holds it is not, so the first traversal never
+/// measured it; the minimum search then took it as measured and skipped it, reporting
+/// the farther ball (0.61 m) as the minimum.
+#[test]
+fn the_minimum_beyond_the_cutoff_is_the_true_minimum_when_a_box_bound_is_not_monotone() {
+    let scene = Scene::new(vec![
+        Obstacle::sphere(
+            Point3::new(
+                0.07587063801084375,
+                0.20498336161208217,
+                -0.15826989279480916,
+            ),
+            0.08480045915076853,
+        )
+        .unwrap(),
+        Obstacle::sphere(
+            Point3::new(
+                0.5333098961066873,
+                -0.043081700325721305,
+                -0.1584103203913407,
+            ),
+            0.21272891205814243,
+        )
+        .unwrap(),
+    ]);
+    let link = LinkShape::from(Capsule::new(
+        Point3::new(0.5424847124056044, -0.20268334003203145, 0.5902994800763887),
+        Point3::new(0.2956694803977071, -0.5485777360420897, -0.1866671335709035),
+        0.046065386320915745,
+    ));
+    let brute = scene
+        .obstacles()
+        .iter()
+        .map(|o| o.distance(&link))
+        .fold(f64::INFINITY, f64::min);
+    for cutoff in [0.0, 0.05, 0.12, 0.2, 0.3, f64::INFINITY] {
+        let mut data = DistanceData::new(1, &scene);
+        data.compute(&scene, std::slice::from_ref(&link), cutoff)
+            .unwrap();
+        assert_eq!(data.min_distance(), brute, "cutoff {cutoff}");
+    }
 }

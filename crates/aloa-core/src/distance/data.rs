@@ -237,7 +237,7 @@ impl DistanceData {
 
     /// `true` if link `li` is measured against the obstacles.
     #[inline]
-    fn faces_obstacles(&self, li: usize) -> bool {
+    pub(super) fn faces_obstacles(&self, li: usize) -> bool {
         !self.self_only.get(li).copied().unwrap_or(false)
     }
 
@@ -341,30 +341,7 @@ impl DistanceData {
         self.min = None;
         self.self_min = None;
         self.dropped = 0;
-        if links.len() != self.n_links {
-            return Err(SceneError::SizeMismatch {
-                what: "links",
-                expected: self.n_links,
-                got: links.len(),
-            });
-        }
-        if scene.len() != self.n_obstacles {
-            return Err(SceneError::SizeMismatch {
-                what: "obstacles",
-                expected: self.n_obstacles,
-                got: scene.len(),
-            });
-        }
-        if scene.point_clouds() != self.n_clouds {
-            return Err(SceneError::SizeMismatch {
-                what: "point clouds",
-                expected: self.n_clouds,
-                got: scene.point_clouds(),
-            });
-        }
-        if let Some(link) = links.iter().position(|l| !l.is_valid()) {
-            return Err(SceneError::InvalidLink { link });
-        }
+        self.check_inputs(scene, links)?;
 
         let (tree, boxes) = scene.index();
         let obstacles = scene.obstacles();
@@ -419,10 +396,12 @@ impl DistanceData {
                             let lower = bound.box_lower_bound(&boxes[pos]);
                             let limit = best.map_or(f64::INFINITY, |b| b.proximity.distance);
                             let oi = tree.order()[pos] as usize;
-                            // Obstacles within the cutoff were computed exactly above (a
-                            // cloud only up to the cutoff: it is searched again).
-                            let done = lower < cutoff && !obstacles[oi].is_point_cloud();
-                            if done || lower > limit {
+                            // An obstacle whose own box bound is under the cutoff may have
+                            // been measured above, or not: the first traversal prunes by
+                            // the bounds of the tree's boxes, and the axis bound of a box
+                            // that holds another can be the larger. So it is measured
+                            // again (it is at least the cutoff away, and rarely nearest).
+                            if lower > limit {
                                 continue;
                             }
                             if let Some(p) = nearest(li, link, oi, &obstacles[oi], limit) {
@@ -441,6 +420,40 @@ impl DistanceData {
         self.dropped += select(&mut self.pairs, cap, &mut self.seen);
         self.min = best;
         self.previous = best.map(|b| (b.link, b.obstacle, b.point));
+        Ok(())
+    }
+
+    /// Refuses a scene or a set of links other than the ones this workspace was sized for,
+    /// and a link that is not finite.
+    pub(super) fn check_inputs(
+        &self,
+        scene: &Scene,
+        links: &[LinkShape],
+    ) -> Result<(), SceneError> {
+        if links.len() != self.n_links {
+            return Err(SceneError::SizeMismatch {
+                what: "links",
+                expected: self.n_links,
+                got: links.len(),
+            });
+        }
+        if scene.len() != self.n_obstacles {
+            return Err(SceneError::SizeMismatch {
+                what: "obstacles",
+                expected: self.n_obstacles,
+                got: scene.len(),
+            });
+        }
+        if scene.point_clouds() != self.n_clouds {
+            return Err(SceneError::SizeMismatch {
+                what: "point clouds",
+                expected: self.n_clouds,
+                got: scene.point_clouds(),
+            });
+        }
+        if let Some(link) = links.iter().position(|l| !l.is_valid()) {
+            return Err(SceneError::InvalidLink { link });
+        }
         Ok(())
     }
 
