@@ -63,6 +63,7 @@ mod link_motion;
 mod link_polytope;
 #[cfg(feature = "serde")]
 mod link_polytope_serde;
+mod margin_test;
 mod motion;
 mod obstacle;
 mod obstacle_geometry;
@@ -85,6 +86,7 @@ pub use feature::{contact_features, contact_features_link_link, ContactFeatures}
 pub use link::{Capsule, LinkShape};
 pub use link_motion::LinkMotion;
 pub use link_polytope::{ConvexModel, LinkPolytope, MAX_HULL_VERTICES};
+pub use margin_test::PairWithin;
 pub use motion::ObstacleMotion;
 pub use obstacle::{Obstacle, ObstacleShape};
 pub use pair::Pair;

@@ -142,6 +142,50 @@ where
     }
 }
 
+/// `true` unless GJK proves `link` and `obstacle` farther apart than `max_dist`: the
+/// decision a validity check needs, without the witnesses or a penetration depth.
+///
+/// GJK's support along its search direction bounds the distance from below; the search
+/// stops as soon as that bound passes `max_dist` (apart), or its upper bound falls to
+/// `max_dist` or the two overlap (within). At convergence within GJK's tolerance of
+/// `max_dist` it answers "within": a margin is never passed by rounding.
+///
+/// # Performance
+/// A few GJK iterations of `O(v₁ + v₂)`, usually fewer than
+/// [`contact_polytope_polytope`] needs; no allocation.
+pub(crate) fn within_polytope_polytope<G1, G2>(
+    link: &PlacedPolytope<'_, G1>,
+    obstacle: &PlacedPolytope<'_, G2>,
+    max_dist: f64,
+) -> bool
+where
+    G1: SupportMap + ?Sized,
+    G2: SupportMap + ?Sized,
+{
+    let pos12 = link.pose.inverse() * *obstacle.pose;
+    let mut simplex = VoronoiSimplex::new();
+    let init = (pos12.translation)
+        .try_normalize()
+        .unwrap_or(parry3d_f64::math::Vector::X);
+    simplex.reset(CsoPoint::from_shapes(
+        &pos12,
+        link.shape,
+        obstacle.shape,
+        init,
+    ));
+    !matches!(
+        gjk::closest_points(
+            &pos12,
+            link.shape,
+            obstacle.shape,
+            max_dist,
+            false,
+            &mut simplex
+        ),
+        GJKResult::NoIntersection(_)
+    )
+}
+
 /// `$body` with `$placed` bound to the link polytope `$link` as a [`PlacedPolytope`] of
 /// its own parry shape (one arm per kind of shape, so the query is monomorphised for each).
 macro_rules! with_placed_link {
@@ -198,6 +242,21 @@ where
     G2: SupportMap + Extent + ?Sized,
 {
     with_placed_link!(link, |placed| contact_polytope_polytope(placed, other))
+}
+
+/// A bare polytope link against a placed polytope `other`: [`within_polytope_polytope`]
+/// with the link's own parry shape.
+pub(crate) fn within_link_polytope_placed<G2>(
+    link: &LinkPolytope,
+    other: &PlacedPolytope<'_, G2>,
+    max_dist: f64,
+) -> bool
+where
+    G2: SupportMap + ?Sized,
+{
+    with_placed_link!(link, |placed| within_polytope_polytope(
+        placed, other, max_dist
+    ))
 }
 
 /// The smallest translation of the link along one candidate axis that separates it from

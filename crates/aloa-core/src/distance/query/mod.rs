@@ -38,6 +38,7 @@ mod contact_polytope_cylinder;
 pub(crate) mod contact_polytope_polytope;
 mod distance_segment_point;
 mod distance_segment_segment;
+pub(crate) mod within_margin;
 
 pub use closest_points_segment_triangle::{
     closest_point_triangle_point, closest_points_segment_triangle,
