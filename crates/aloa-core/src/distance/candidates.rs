@@ -9,7 +9,7 @@ use super::data::DistanceData;
 use super::link::LinkShape;
 use super::obstacle::Obstacle;
 use super::pair::{cloud_pair, Pair};
-use super::query::contact_link_link;
+use super::query::contact_link_link_within;
 use super::selection::prune;
 
 impl DistanceData {
@@ -25,7 +25,13 @@ impl DistanceData {
         best: &mut Option<Pair>,
     ) {
         let Some(cloud) = obstacle.cloud() else {
-            let pair = Pair::new(li, oi, None, obstacle.contact(link));
+            // A pair proved beyond the cutoff is neither listed nor, unless it is the
+            // nearest of all, the minimum: `compute`'s search beyond the cutoff measures it
+            // then.
+            let Some(proximity) = obstacle.contact_within(link, cutoff) else {
+                return;
+            };
+            let pair = Pair::new(li, oi, None, proximity);
             if pair.beats(best) {
                 *best = Some(pair);
             }
@@ -112,7 +118,12 @@ impl DistanceData {
             if !(lower < cutoff || lower < limit) {
                 continue;
             }
-            let pair = Pair::between_links(a, b, contact_link_link(&links[a], &links[b]));
+            // Proved at least as far as both: neither listed nor the nearest.
+            let Some(proximity) = contact_link_link_within(&links[a], &links[b], cutoff.max(limit))
+            else {
+                continue;
+            };
+            let pair = Pair::between_links(a, b, proximity);
             if pair.beats(&best) {
                 best = Some(pair);
             }

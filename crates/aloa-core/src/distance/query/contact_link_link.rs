@@ -14,7 +14,9 @@
 use super::contact_capsule_capsule::contact_capsule_capsule;
 use super::contact_capsule_polytope::contact_capsule_polytope;
 use super::contact_polytope_capsule::{grown, polytope_around};
-use super::contact_polytope_polytope::{contact_link_polytope_placed, with_placed_link};
+use super::contact_polytope_polytope::{
+    contact_link_polytope_placed, contact_link_polytope_placed_within, with_placed_link,
+};
 use crate::distance::link::{Capsule, LinkShape};
 use crate::distance::link_polytope::{LinkPolytope, PolytopeKind};
 use crate::distance::polytope_features::AxesSource;
@@ -51,6 +53,27 @@ pub fn contact_link_link(link: &LinkShape, other: &LinkShape) -> Proximity {
             grown(polytope_polytope(a, b), a.total_radius()),
             b.total_radius(),
         ),
+    }
+}
+
+/// [`contact_link_link`], or `None` when two polytope links are proved at least
+/// `max_distance` apart before GJK converges; every other pair is measured.
+pub(crate) fn contact_link_link_within(
+    link: &LinkShape,
+    other: &LinkShape,
+    max_distance: f64,
+) -> Option<Proximity> {
+    match (link, other) {
+        (LinkShape::Polytope(a), LinkShape::Polytope(b)) => {
+            let (ra, rb) = (a.total_radius(), b.total_radius());
+            with_placed_link!(b, |placed| contact_link_polytope_placed_within(
+                a,
+                placed,
+                max_distance + ra + rb
+            ))
+            .map(|bare| grow_other(grown(bare, ra), rb))
+        }
+        _ => Some(contact_link_link(link, other)),
     }
 }
 

@@ -11,7 +11,9 @@ use super::contact_capsule_cylinder::contact_capsule_cylinder;
 use super::contact_capsule_polytope::contact_capsule_polytope;
 use super::contact_polytope_capsule::{grown, polytope_around};
 use super::contact_polytope_cylinder::contact_polytope_cylinder;
-use super::contact_polytope_polytope::{contact_link_polytope_placed, PlacedPolytope};
+use super::contact_polytope_polytope::{
+    contact_link_polytope_placed, contact_link_polytope_placed_within, with_placed_obstacle,
+};
 use crate::distance::link::{Capsule, LinkShape};
 use crate::distance::link_polytope::LinkPolytope;
 use crate::distance::obstacle::Obstacle;
@@ -93,33 +95,28 @@ impl Obstacle {
             Geometry::Cylinder(cylinder) => {
                 contact_polytope_cylinder(link, cylinder, &self.parry_pose)
             }
-            Geometry::Polytope(poly) => {
-                let (pose, center, axes) = (
-                    &self.parry_pose,
-                    self.bound_world,
-                    AxesSource::Placed(poly.axes()),
-                );
-                match &poly.shape {
-                    PolytopeShape::Cuboid(shape) => contact_link_polytope_placed(
-                        link,
-                        &PlacedPolytope {
-                            shape,
-                            pose,
-                            center,
-                            axes,
-                        },
-                    ),
-                    PolytopeShape::Hull(shape) => contact_link_polytope_placed(
-                        link,
-                        &PlacedPolytope {
-                            shape,
-                            pose,
-                            center,
-                            axes,
-                        },
-                    ),
-                }
+            Geometry::Polytope(poly) => with_placed_obstacle!(self, poly, |placed| {
+                contact_link_polytope_placed(link, placed)
+            }),
+        }
+    }
+
+    /// [`contact`](Self::contact), or `None` when the pair is proved at least
+    /// `max_distance` apart before it is measured to the end: a polytope link against a
+    /// box or hull stops GJK there (most pairs that a cutoff leaves out are near enough for
+    /// their boxes to pass it, and far enough for GJK's first bound to settle them); every
+    /// other pair is measured.
+    #[inline]
+    pub(crate) fn contact_within(&self, link: &LinkShape, max_distance: f64) -> Option<Proximity> {
+        match (&self.geometry, link) {
+            (Geometry::Polytope(poly), LinkShape::Polytope(p)) => {
+                let r = p.total_radius();
+                with_placed_obstacle!(self, poly, |placed| {
+                    contact_link_polytope_placed_within(p, placed, max_distance + r)
+                })
+                .map(|bare| grown(bare, r))
             }
+            _ => Some(self.contact(link)),
         }
     }
 

@@ -103,6 +103,21 @@ where
     G1: SupportMap + Extent + ?Sized,
     G2: SupportMap + Extent + ?Sized,
 {
+    contact_polytope_polytope_within(link, obstacle, f64::MAX)
+        .expect("no distance is beyond f64::MAX")
+}
+
+/// [`contact_polytope_polytope`], or `None` as soon as GJK proves the two farther apart
+/// than `max_dist`: a pair that a cutoff leaves out is not measured to convergence.
+pub(crate) fn contact_polytope_polytope_within<G1, G2>(
+    link: &PlacedPolytope<'_, G1>,
+    obstacle: &PlacedPolytope<'_, G2>,
+    max_dist: f64,
+) -> Option<Proximity>
+where
+    G1: SupportMap + Extent + ?Sized,
+    G2: SupportMap + Extent + ?Sized,
+{
     let pos12 = link.pose.inverse() * *obstacle.pose;
     let mut simplex = VoronoiSimplex::new();
     let init = (pos12.translation)
@@ -118,10 +133,11 @@ where
         &pos12,
         link.shape,
         obstacle.shape,
-        f64::MAX,
+        max_dist,
         true,
         &mut simplex,
     ) {
+        GJKResult::NoIntersection(_) => None,
         GJKResult::ClosestPoints(p1, p2, _) => {
             // Witnesses in the link's frame.
             let c = point_from_glam(*link.pose * p1);
@@ -129,16 +145,16 @@ where
             let diff = c - o;
             let d = diff.norm();
             if d > DEGENERATE_DISTANCE {
-                return Proximity {
+                return Some(Proximity {
                     distance: d,
                     link_point: c,
                     obstacle_point: o,
                     normal: diff / d,
-                };
+                });
             }
-            penetration(link, obstacle)
+            Some(penetration(link, obstacle))
         }
-        _ => penetration(link, obstacle),
+        _ => Some(penetration(link, obstacle)),
     }
 }
 
@@ -231,6 +247,42 @@ macro_rules! with_placed_link {
 }
 pub(crate) use with_placed_link;
 
+/// `$body` with `$placed` bound to the box or hull obstacle `$obstacle` (its geometry
+/// `$poly`) as a [`PlacedPolytope`] of its own parry shape.
+macro_rules! with_placed_obstacle {
+    ($obstacle:expr, $poly:expr, |$placed:ident| $body:expr) => {{
+        use $crate::distance::obstacle_geometry::PolytopeShape;
+        use $crate::distance::polytope_features::AxesSource;
+        use $crate::distance::query::contact_polytope_polytope::PlacedPolytope;
+        let (pose, center, axes) = (
+            &$obstacle.parry_pose,
+            $obstacle.bound_world,
+            AxesSource::Placed($poly.axes()),
+        );
+        match &$poly.shape {
+            PolytopeShape::Cuboid(shape) => {
+                let $placed = &PlacedPolytope {
+                    shape,
+                    pose,
+                    center,
+                    axes,
+                };
+                $body
+            }
+            PolytopeShape::Hull(shape) => {
+                let $placed = &PlacedPolytope {
+                    shape,
+                    pose,
+                    center,
+                    axes,
+                };
+                $body
+            }
+        }
+    }};
+}
+pub(crate) use with_placed_obstacle;
+
 /// A bare polytope link (its radius not added) against a placed polytope `other` (an
 /// obstacle's box or hull, or a second link's polytope): [`contact_polytope_polytope`] with
 /// the link's own parry shape.
@@ -242,6 +294,21 @@ where
     G2: SupportMap + Extent + ?Sized,
 {
     with_placed_link!(link, |placed| contact_polytope_polytope(placed, other))
+}
+
+/// [`contact_link_polytope_placed`], `None` once proved farther apart than `max_dist`
+/// ([`contact_polytope_polytope_within`]).
+pub(crate) fn contact_link_polytope_placed_within<G2>(
+    link: &LinkPolytope,
+    other: &PlacedPolytope<'_, G2>,
+    max_dist: f64,
+) -> Option<Proximity>
+where
+    G2: SupportMap + Extent + ?Sized,
+{
+    with_placed_link!(link, |placed| contact_polytope_polytope_within(
+        placed, other, max_dist
+    ))
 }
 
 /// A bare polytope link against a placed polytope `other`: [`within_polytope_polytope`]

@@ -49,6 +49,7 @@ pub use contact_capsule_capsule::{
 };
 pub use contact_capsule_cylinder::contact_capsule_cylinder;
 pub use contact_capsule_polytope::contact_capsule_cuboid;
+pub(crate) use contact_link_link::contact_link_link_within;
 pub use contact_link_link::{contact_link_link, distance_link_link};
 pub(crate) use contact_polytope_capsule::contact_polytope_ball;
 pub use distance_segment_point::{closest_points_segment_point, distance_segment_point};

@@ -14,12 +14,11 @@ use std::cmp::Ordering;
 
 use super::contact_link_link::contact_link_link;
 use super::contact_polytope_polytope::{
-    with_placed_link, within_link_polytope_placed, PlacedPolytope,
+    with_placed_link, with_placed_obstacle, within_link_polytope_placed,
 };
 use crate::distance::link::LinkShape;
 use crate::distance::obstacle::Obstacle;
-use crate::distance::obstacle_geometry::{Geometry, PolytopeShape};
-use crate::distance::polytope_features::AxesSource;
+use crate::distance::obstacle_geometry::Geometry;
 
 impl Obstacle {
     /// `true` if `link` may be closer than `margin` to this obstacle (signed distance,
@@ -30,34 +29,10 @@ impl Obstacle {
                 .cloud_nearest(cloud, link, margin, &[], 0.0)
                 .is_some_and(|hit| self.cloud_contact(link, &hit).distance < margin),
             (Geometry::Polytope(poly), LinkShape::Polytope(p)) => {
-                let (pose, center, axes) = (
-                    &self.parry_pose,
-                    self.bound_world,
-                    AxesSource::Placed(poly.axes()),
-                );
                 let max_dist = margin + p.total_radius();
-                match &poly.shape {
-                    PolytopeShape::Cuboid(shape) => within_link_polytope_placed(
-                        p,
-                        &PlacedPolytope {
-                            shape,
-                            pose,
-                            center,
-                            axes,
-                        },
-                        max_dist,
-                    ),
-                    PolytopeShape::Hull(shape) => within_link_polytope_placed(
-                        p,
-                        &PlacedPolytope {
-                            shape,
-                            pose,
-                            center,
-                            axes,
-                        },
-                        max_dist,
-                    ),
-                }
+                with_placed_obstacle!(self, poly, |placed| within_link_polytope_placed(
+                    p, placed, max_dist
+                ))
             }
             _ => closer(self.contact(link).distance, margin),
         }
