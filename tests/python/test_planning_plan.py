@@ -316,3 +316,33 @@ def test_other_planners_by_name(panda, planner):
     p = aloa.plan(robot, scene, robot.q0, goal_config(robot), planner, time_limit=10.0, seed=4)
     assert p.solved and p.planner == planner, p.summary()
     assert all(c.certified for c in p.certificates)
+
+
+def test_a_certificate_without_explanation_decides_the_same(panda):
+    """``certify(..., explain=False)``, the shortcuts' call, and ``check_motion``, the
+    planner's, give the status that the explained certificate gives; only the explained
+    one measures the state it found in collision (the other names its violation, NaN
+    distances). Random segments from the start, half of them into the shelf board."""
+    robot, _ = panda
+    scene, _ = clutter()
+    checker = aloa.StateChecker(robot, scene, clearance=CLEARANCE)
+    validator = aloa.MotionValidator(checker)
+    rng = np.random.default_rng(3)
+    seen = set()
+    for _ in range(40):
+        a = robot.q0 + rng.uniform(-0.3, 0.3, robot.dof)
+        b = goal_config(robot) + rng.uniform(-0.8, 0.8, robot.dof)
+        if not checker.is_valid(a):
+            continue
+        explained = validator.certify(a, b)
+        quick = aloa.MotionValidator(checker).certify(a, b, explain=False)
+        assert quick.status == explained.status
+        assert aloa.MotionValidator(checker).check_motion(a, b) == explained.certified
+        if explained.status == "collision":
+            assert quick.at == explained.at
+            assert quick.verdict.violation == explained.verdict.violation
+            assert np.isfinite(explained.verdict.min_distance)
+            assert math.isnan(quick.verdict.min_distance)
+            assert checker.check(a + quick.at * (b - a)).valid is False
+        seen.add(explained.status)
+    assert {"certified", "collision"} <= seen, seen

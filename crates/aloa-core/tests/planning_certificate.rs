@@ -56,6 +56,15 @@ fn certified_segments_are_clear_under_dense_sampling() {
                 // Short and long segments.
                 let q1 = lerp(&q0, &far, rng.uniform(0.05, 1.0));
                 let cert = validator.certify(&q0, &q1).unwrap();
+                // The planner's call, which does not measure the violations it meets,
+                // gives the same answer (the states it found are kept only when valid).
+                let mut fresh =
+                    MotionValidator::new(sampler.clone(), CertifySettings::default()).unwrap();
+                assert_eq!(
+                    fresh.check_motion(&q0, &q1),
+                    cert.is_certified(),
+                    "{name} scene {scene_index}: check_motion and certify disagree"
+                );
                 match cert.status {
                     CertificateStatus::Certified => {
                         counts[0] += 1;

@@ -64,6 +64,12 @@ fn verdicts_match_pairwise_brute_force() {
             };
             assert_eq!(v.violation.as_str(), expected, "{name}");
             assert_eq!(v.is_valid(), expected == "none");
+            // The decision without the numbers: the same answer, unless a pair sits
+            // within GJK's tolerance of its margin.
+            let at_margin = (min - 0.02).abs() < 1e-7 || (min_self - 0.004).abs() < 1e-7;
+            if !at_margin {
+                assert_eq!(checker.is_valid(&q), expected == "none", "{name}");
+            }
             seen.insert(expected);
         }
     }

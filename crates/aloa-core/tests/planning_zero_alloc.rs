@@ -1,5 +1,6 @@
-//! After construction the planning workspaces allocate nothing: a state check, a
-//! certificate (bisections included) and a trajectory sample.
+//! After construction the planning workspaces allocate nothing: a state check, a state
+//! decision, a certificate (bisections included), the planner's motion check and a
+//! trajectory sample.
 
 mod common;
 
@@ -25,11 +26,16 @@ fn checks_certificates_and_samples_allocate_nothing() {
         let q1: Vec<f64> = q0.iter().map(|x| x + 0.3).collect();
         // Warm up once (the first compute fills the distance workspace's caches).
         let _ = validator.certify(&q0, &q1).unwrap();
+        let far: Vec<f64> = q1.iter().map(|x| x + 0.7).collect();
         let mut evaluations = 0;
         let n = allocations_during(|| {
             for _ in 0..3 {
                 let _ = validator.checker_mut().check(&q0).unwrap();
+                let _ = validator.checker_mut().is_valid(&q1);
                 evaluations += validator.certify(&q0, &q1).unwrap().evaluations;
+                // The planner's two calls, uncached.
+                let _ = validator.is_valid(&far);
+                let _ = validator.check_motion(&q1, &far);
             }
         });
         assert_eq!(

@@ -40,8 +40,8 @@ impl PySegmentCertificate {
     fn self_distance_bound(&self) -> f64 {
         self.inner.self_distance_bound
     }
-    /// Collision: the fraction of the way of the state found; undecided: where the first
-    /// undecided piece starts; nan when certified.
+    /// Collision: the fraction of the way of the state found; undecided: where the piece
+    /// left undecided starts; nan when certified.
     #[getter]
     fn at(&self) -> f64 {
         self.inner.at
@@ -102,16 +102,23 @@ impl PyMotionValidator {
         })
     }
 
-    /// The certificate of the segment `q0 → q1`.
+    /// The certificate of the segment `q0 → q1`. ``explain=False`` does not measure the
+    /// verdict of a state found invalid (its distances are NaN; its first violation is
+    /// named): the cheaper call for a search that only keeps the certified segments.
+    #[pyo3(signature = (q0, q1, *, explain=true))]
     fn certify(
         &mut self,
         q0: &Bound<'_, PyAny>,
         q1: &Bound<'_, PyAny>,
+        explain: bool,
     ) -> PyResult<PySegmentCertificate> {
         let n = self.inner.checker().robot().dof();
         let (a, b) = (read_q(q0, "q0", n)?, read_q(q1, "q1", n)?);
         guard(|| {
-            let c = self.inner.certify(&a, &b).map_err(from_core)?;
+            let c = self
+                .inner
+                .certify_with(&a, &b, explain)
+                .map_err(from_core)?;
             Ok(PySegmentCertificate {
                 inner: c,
                 names: self.names.clone(),

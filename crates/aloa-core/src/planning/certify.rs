@@ -13,8 +13,9 @@
 //! radii. The sub-segment is certified when every link's bound is at least the checker's
 //! clearance and every self pair's at least the self clearance;
 //! otherwise it is bisected, the midpoint checked (a violation there ends the search: the
-//! segment has a state that is not valid), and both halves tried again, depth first, until
-//! the budget of bisections is spent.
+//! segment has a state that is not valid), and both halves tried again, breadth first
+//! (the segment sampled coarse to fine, so that a collision anywhere along it is met
+//! early), until the budget of bisections is spent.
 //!
 //! `d_k` is link `k`'s smallest distance to any obstacle, exact up to the checker's
 //! [`bound_cutoff`](super::CheckerSettings::bound_cutoff) and taken as the cutoff beyond
@@ -54,7 +55,7 @@ pub enum CertificateStatus {
     /// [`SegmentCertificate::verdict`] why.
     Collision,
     /// The budget ran out before either was shown; [`SegmentCertificate::at`] is where the
-    /// first undecided piece starts.
+    /// piece left undecided starts.
     Undecided,
 }
 
@@ -80,7 +81,7 @@ pub struct SegmentCertificate {
     /// Certified: the same for the self-collision pairs (`f64::INFINITY` without them).
     pub self_distance_bound: f64,
     /// Collision: the fraction of the way (0 = `q0`, 1 = `q1`) of the state found;
-    /// undecided: where the first undecided piece starts; certified: NaN.
+    /// undecided: where the piece left undecided starts; certified: NaN.
     pub at: f64,
     /// Collision: the verdict of the state at `at`. Otherwise the verdict at `q0`.
     pub verdict: StateVerdict,
@@ -100,7 +101,7 @@ impl SegmentCertificate {
     }
 }
 
-/// One piece waiting on the stack: its ends and where their distance rows are.
+/// One piece waiting in the queue: its ends and where their distance rows are.
 #[derive(Clone, Copy, Debug)]
 struct Piece {
     a: f64,
@@ -124,7 +125,8 @@ pub struct MotionValidator {
     radii_rows: Vec<f64>,
     /// The segment ends and single states checked last.
     cache: StateCache,
-    stack: Vec<Piece>,
+    /// The pieces still to certify, coarsest first.
+    queue: std::collections::VecDeque<Piece>,
     q: Vec<f64>,
     dq: Vec<f64>,
 }
@@ -166,7 +168,9 @@ impl MotionValidator {
             rows,
             radii_rows,
             cache,
-            stack: crate::memory::try_with_capacity(states, "certificate pieces")?,
+            // A queue, not a stack: breadth first, a segment through an obstacle is
+            // sampled coarse to fine and its collision found early.
+            queue: crate::memory::try_with_capacity(states, "certificate pieces")?.into(),
             q: vec![0.0; n],
             dq: vec![0.0; n],
         })
@@ -207,8 +211,18 @@ impl MotionValidator {
     }
 
     /// `true` if `q` is valid (see [`check`](Self::check)); a wrong size is not.
+    ///
+    /// # Performance
+    /// The kept verdict if `q` is kept, else [`StateChecker::is_valid`] (decided at the
+    /// first margin passed, no distance measured); no allocation.
     pub fn is_valid(&mut self, q: &[f64]) -> bool {
-        self.check(q).is_ok_and(|v| v.is_valid())
+        if self.checker.check_size(q).is_err() {
+            return false;
+        }
+        match self.cache.find(q) {
+            Some(i) => self.cache.get(i).0.is_valid(),
+            None => self.checker.is_valid(q),
+        }
     }
     /// The swept-radius bounds of the checker's link shapes.
     pub fn swept_radii(&self) -> &SweptRadii {
@@ -221,8 +235,12 @@ impl MotionValidator {
 
     /// `true` if the segment `q0 → q1` is certified (see [`certify`](Self::certify)); a
     /// wrong size or a non-finite state is not.
+    ///
+    /// The certificate's verdicts are not measured: a state that passes a margin is
+    /// recognised as such at the first pair found ([`StateChecker::is_valid`]).
     pub fn check_motion(&mut self, q0: &[f64], q1: &[f64]) -> bool {
-        self.certify(q0, q1).is_ok_and(|c| c.is_certified())
+        self.certify_with(q0, q1, false)
+            .is_ok_and(|c| c.is_certified())
     }
 
     /// Certifies the straight joint-space segment `q0 → q1` (module documentation).
@@ -235,6 +253,22 @@ impl MotionValidator {
     /// One state check (with [`bound_cutoff`](super::CheckerSettings::bound_cutoff) as
     /// the cutoff) per end and per bisection; no allocation.
     pub fn certify(&mut self, q0: &[f64], q1: &[f64]) -> Result<SegmentCertificate, AloaError> {
+        self.certify_with(q0, q1, true)
+    }
+
+    /// [`certify`](Self::certify), with the verdict of a state found invalid measured
+    /// (`explain`, as `certify` does) or only its first violation named (its distances
+    /// NaN: what [`check_motion`](Self::check_motion) and a search that keeps only the
+    /// certified segments need, without a penetration depth per failure).
+    ///
+    /// # Errors
+    /// As [`certify`](Self::certify).
+    pub fn certify_with(
+        &mut self,
+        q0: &[f64],
+        q1: &[f64],
+        explain: bool,
+    ) -> Result<SegmentCertificate, AloaError> {
         self.checker.check_size(q0)?;
         self.checker.check_size(q1)?;
         if !(q0.iter().chain(q1).all(|x| x.is_finite())) {
@@ -243,7 +277,7 @@ impl MotionValidator {
             });
         }
         let mut evaluations = 0;
-        let first = self.end_row(0, q0, &mut evaluations);
+        let first = self.end_row(0, q0, explain, &mut evaluations);
         let mut out = SegmentCertificate {
             status: CertificateStatus::Collision,
             distance_bound: f64::NAN,
@@ -257,7 +291,7 @@ impl MotionValidator {
         if !first.is_valid() {
             return Ok(out);
         }
-        let last = self.end_row(1, q1, &mut out.evaluations);
+        let last = self.end_row(1, q1, explain, &mut out.evaluations);
         if !last.is_valid() {
             out.at = 1.0;
             out.verdict = last;
@@ -270,14 +304,14 @@ impl MotionValidator {
         let (mut bound, mut self_bound) = (f64::INFINITY, f64::INFINITY);
         let mut shortest: f64 = 1.0;
         let mut bisections = 0;
-        self.stack.clear();
-        self.stack.push(Piece {
+        self.queue.clear();
+        self.queue.push_back(Piece {
             a: 0.0,
             b: 1.0,
             row_a: 0,
             row_b: 1,
         });
-        while let Some(piece) = self.stack.pop() {
+        while let Some(piece) = self.queue.pop_front() {
             let width = piece.b - piece.a;
             for (d, (x0, x1)) in self.dq.iter_mut().zip(q0.iter().zip(q1)) {
                 *d = width * (x1 - x0);
@@ -303,7 +337,7 @@ impl MotionValidator {
             // Rows 0 and 1 hold the ends.
             let row = bisections + 1;
             let q = std::mem::take(&mut self.q);
-            let verdict = self.evaluate_row(row, &q);
+            let verdict = self.evaluate_row(row, &q, explain);
             self.q = q;
             out.evaluations += 1;
             if !verdict.is_valid() {
@@ -311,17 +345,17 @@ impl MotionValidator {
                 out.verdict = verdict;
                 return Ok(out);
             }
-            self.stack.push(Piece {
-                a: mid,
-                b: piece.b,
-                row_a: row,
-                row_b: piece.row_b,
-            });
-            self.stack.push(Piece {
+            self.queue.push_back(Piece {
                 a: piece.a,
                 b: mid,
                 row_a: piece.row_a,
                 row_b: row,
+            });
+            self.queue.push_back(Piece {
+                a: mid,
+                b: piece.b,
+                row_a: row,
+                row_b: piece.row_b,
             });
         }
         out.status = CertificateStatus::Certified;
@@ -377,8 +411,14 @@ impl MotionValidator {
     }
 
     /// Row `row` for the segment end `q`: copied from the cache if `q` was checked lately,
-    /// else evaluated (counted in `evaluations`) and kept there.
-    fn end_row(&mut self, row: usize, q: &[f64], evaluations: &mut usize) -> StateVerdict {
+    /// else evaluated (counted in `evaluations`) and kept there if valid.
+    fn end_row(
+        &mut self,
+        row: usize,
+        q: &[f64],
+        explain: bool,
+        evaluations: &mut usize,
+    ) -> StateVerdict {
         let (w, wr) = self.row_widths();
         if let Some(i) = self.cache.find(q) {
             let (verdict, distances, radii) = self.cache.get(i);
@@ -387,22 +427,42 @@ impl MotionValidator {
             return verdict;
         }
         *evaluations += 1;
-        let verdict = self.evaluate_row(row, q);
-        self.cache.insert(
-            q,
-            verdict,
-            &self.rows[row * w..(row + 1) * w],
-            &self.radii_rows[row * wr..(row + 1) * wr],
-        );
+        let verdict = self.evaluate_row(row, q, explain);
+        // An invalid end has no row, and its verdict may be unmeasured.
+        if verdict.is_valid() {
+            self.cache.insert(
+                q,
+                verdict,
+                &self.rows[row * w..(row + 1) * w],
+                &self.radii_rows[row * wr..(row + 1) * wr],
+            );
+        }
         verdict
     }
 
-    /// Checks `q` and writes its distance lower bounds into row `row`: per link, its
-    /// smallest obstacle distance (the cutoff if none is below it); per self pair, its
-    /// distance (the cutoff if not below it).
-    fn evaluate_row(&mut self, row: usize, q: &[f64]) -> StateVerdict {
+    /// Checks `q` and, if it is valid, writes its distance lower bounds into row `row`:
+    /// per link, its smallest obstacle distance (the cutoff if none is below it); per self
+    /// pair, its distance (the cutoff if not below it).
+    ///
+    /// A state is first decided at its first margin passed
+    /// ([`StateChecker::is_valid`]'s test); an invalid one is measured only to `explain`
+    /// it, and counts as valid only if that measure finds it so (a pair within GJK's
+    /// tolerance of its margin).
+    fn evaluate_row(&mut self, row: usize, q: &[f64], explain: bool) -> StateVerdict {
         let cutoff = self.checker.settings().bound_cutoff;
-        let verdict = self.checker.evaluate(q, cutoff);
+        let Some(limits) = self.checker.place(q) else {
+            return StateVerdict::not_finite();
+        };
+        let violation = limits.violation.or_else(|| self.checker.placed_violation());
+        if let Some(violation) = violation {
+            if !explain {
+                return limits.unmeasured(violation);
+            }
+        }
+        let verdict = self.checker.measure(limits, cutoff);
+        if !verdict.is_valid() {
+            return verdict;
+        }
         let (w, wr) = self.row_widths();
         self.radii.radii_at(
             self.checker.kinematics(),

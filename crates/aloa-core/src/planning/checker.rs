@@ -9,7 +9,7 @@
 //! ([`StateVerdict`]) carries the numbers behind it: the smallest obstacle and self
 //! distances and which pair, the joint nearest its limit, and the first violation found.
 
-use crate::distance::{DistanceData, LinkShape, Scene};
+use crate::distance::{DistanceData, LinkShape, PairWithin, Scene};
 use crate::error::AloaError;
 use crate::kinematics::{forward_kinematics, KinematicsData};
 use crate::placement::update_placements;
@@ -157,7 +157,7 @@ impl StateVerdict {
         self.violation == Violation::None
     }
 
-    fn not_finite() -> Self {
+    pub(crate) fn not_finite() -> Self {
         Self {
             violation: Violation::NotFinite,
             min_distance: f64::NAN,
@@ -294,9 +294,15 @@ impl StateChecker {
         Ok(self.evaluate(q, cutoff))
     }
 
-    /// `true` if `q` is valid (a wrong size is not).
+    /// `true` if `q` is valid (a wrong size is not): the verdict of [`check`](Self::check)
+    /// without its numbers, decided at the first margin passed.
+    ///
+    /// # Performance
+    /// No kinematics for a state outside the joint limits; otherwise the kinematics, the
+    /// placements and [`DistanceData::first_pair_within`] (no exact distance, no
+    /// penetration depth); no allocation.
     pub fn is_valid(&mut self, q: &[f64]) -> bool {
-        self.check(q).is_ok_and(|v| v.is_valid())
+        self.check_size(q).is_ok() && self.decide(q)
     }
 
     pub(crate) fn check_size(&self, q: &[f64]) -> Result<(), AloaError> {
@@ -313,21 +319,82 @@ impl StateChecker {
     /// The verdict on `q` (of the right size), with the pairs below `cutoff` listed in
     /// [`distances`](Self::distances).
     pub(crate) fn evaluate(&mut self, q: &[f64], cutoff: f64) -> StateVerdict {
+        match self.place(q) {
+            Some(limits) => self.measure(limits, cutoff),
+            None => StateVerdict::not_finite(),
+        }
+    }
+
+    /// `true` if `q` (of the right size) keeps every margin: the joint limits first (no
+    /// kinematics for a state outside them), then [`DistanceData::first_pair_within`],
+    /// which stops at the first pair closer than its margin and measures no distance
+    /// exactly. The same answer as [`evaluate`](Self::evaluate)`(q, …).is_valid()` up to
+    /// GJK's tolerance at the margin, where this one says invalid.
+    pub(crate) fn decide(&mut self, q: &[f64]) -> bool {
         if !q.iter().all(|x| x.is_finite()) {
-            return StateVerdict::not_finite();
+            return false;
+        }
+        let inside = q
+            .iter()
+            .enumerate()
+            .all(|(i, &x)| x >= self.lower[i] && x <= self.upper[i]);
+        inside
+            && matches!(
+                self.place(q),
+                Some(LimitScan {
+                    violation: None,
+                    ..
+                })
+            )
+            && self.placed_violation().is_none()
+    }
+
+    /// The first margin passed at the placed configuration, if any, found by
+    /// [`DistanceData::first_pair_within`]: its pair, with the distance not measured
+    /// (NaN). A placement the distances refuse is [`Violation::NotFinite`].
+    pub(crate) fn placed_violation(&self) -> Option<Violation> {
+        let found = self.distances.first_pair_within(
+            &self.scene,
+            &self.placed,
+            self.settings.clearance,
+            self.settings.self_clearance,
+        );
+        match found {
+            Ok(None) => None,
+            Ok(Some(PairWithin::Obstacle { link, obstacle })) => Some(Violation::Obstacle {
+                link,
+                obstacle,
+                distance: f64::NAN,
+            }),
+            Ok(Some(PairWithin::SelfPair { link, other_link })) => Some(Violation::SelfCollision {
+                link,
+                other_link,
+                distance: f64::NAN,
+            }),
+            Err(_) => Some(Violation::NotFinite),
+        }
+    }
+
+    /// Places the link shapes at `q` (of the right size) and scans the joint limits;
+    /// `None` when `q` or the placement is not finite.
+    pub(crate) fn place(&mut self, q: &[f64]) -> Option<LimitScan> {
+        if !q.iter().all(|x| x.is_finite()) {
+            return None;
         }
         let n = self.robot.dof();
-        let mut slack = f64::INFINITY;
-        let mut slack_at = None;
-        let mut limit = None;
+        let mut scan = LimitScan {
+            slack: f64::INFINITY,
+            slack_at: None,
+            violation: None,
+        };
         for (i, &x) in q.iter().enumerate() {
             let s = (x - self.lower[i]).min(self.upper[i] - x);
-            if s < slack {
-                slack = s;
-                slack_at = Some(i);
+            if s < scan.slack {
+                scan.slack = s;
+                scan.slack_at = Some(i);
             }
-            if s < 0.0 && limit.is_none() {
-                limit = Some(Violation::JointLimit {
+            if s < 0.0 && scan.violation.is_none() {
+                scan.violation = Some(Violation::JointLimit {
                     variable: i,
                     value: x,
                     lower: self.lower[i],
@@ -341,14 +408,19 @@ impl StateChecker {
             DVectorView::from_slice(q, n),
             self.zero.as_view(),
         );
-        let computed = update_placements(&self.links, &self.kin, &mut self.placed).is_ok()
-            && self
-                .distances
-                .compute(&self.scene, &self.placed, cutoff)
-                .is_ok();
-        if !computed {
-            // Finite joints give finite shapes; only a model beyond the working range
-            // gets here.
+        // Finite joints give finite shapes; only a model beyond the working range fails.
+        update_placements(&self.links, &self.kin, &mut self.placed)
+            .is_ok()
+            .then_some(scan)
+    }
+
+    /// The verdict at the placed configuration, with the pairs below `cutoff` listed.
+    pub(crate) fn measure(&mut self, limits: LimitScan, cutoff: f64) -> StateVerdict {
+        if self
+            .distances
+            .compute(&self.scene, &self.placed, cutoff)
+            .is_err()
+        {
             return StateVerdict::not_finite();
         }
         let d = &self.distances;
@@ -357,7 +429,7 @@ impl StateChecker {
             .min_self_pair()
             .and_then(|p| p.other_link.map(|o| (p.link, o)));
         let (min_distance, min_self_distance) = (d.min_distance(), d.min_self_distance());
-        let violation = if let Some(v) = limit {
+        let violation = if let Some(v) = limits.violation {
             v
         } else if min_distance < self.settings.clearance {
             let (link, obstacle) = nearest.unwrap_or((0, 0));
@@ -382,8 +454,33 @@ impl StateChecker {
             nearest,
             min_self_distance,
             nearest_self,
-            limit_slack: slack,
-            limit_variable: slack_at,
+            limit_slack: limits.slack,
+            limit_variable: limits.slack_at,
+        }
+    }
+}
+
+/// The joint limits at one state: the smallest slack, its variable, and the first limit
+/// passed.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LimitScan {
+    slack: f64,
+    slack_at: Option<usize>,
+    pub(crate) violation: Option<Violation>,
+}
+
+impl LimitScan {
+    /// The verdict of a state found invalid by `violation` without measuring its
+    /// distances (NaN): the joint-limit numbers are this scan's.
+    pub(crate) fn unmeasured(&self, violation: Violation) -> StateVerdict {
+        StateVerdict {
+            violation,
+            min_distance: f64::NAN,
+            nearest: None,
+            min_self_distance: f64::NAN,
+            nearest_self: None,
+            limit_slack: self.slack,
+            limit_variable: self.slack_at,
         }
     }
 }

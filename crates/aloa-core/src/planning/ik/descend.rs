@@ -6,6 +6,7 @@ use super::{IkGoal, IkSolver};
 use nalgebra::Isometry3;
 
 /// One seed's outcome.
+#[derive(Clone)]
 pub(super) struct Descent {
     pub(super) q: Vec<f64>,
     pub(super) pose: Isometry3<f64>,

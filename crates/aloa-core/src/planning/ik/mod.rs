@@ -37,7 +37,7 @@ pub use goal::IkGoal;
 pub use outcome::{IkAttempt, IkError, IkSolution};
 pub use settings::{IkSettings, MAX_IK_WORK};
 
-use super::checker::StateChecker;
+use super::checker::{StateChecker, StateVerdict};
 use crate::campaign::rng::SplitMix64;
 use crate::error::AloaError;
 use crate::kinematics::KinematicsData;
@@ -113,13 +113,17 @@ impl IkSolver {
         let mut rng = SplitMix64::new(self.settings.seed);
         let total = 2 + self.settings.random_seeds;
         let mut solutions: Vec<IkSolution> = Vec::new();
-        let mut closest: Option<Box<IkAttempt>> = None;
-        let mut clearest_invalid: Option<(f64, Box<IkAttempt>)> = None;
+        // Attempts are measured only when what they report is needed: the closest one
+        // and those that reached the goal in collision only if no solution is found
+        // (a colliding state's verdict needs penetration depths, the dearest queries).
+        let mut closest: Option<Descent> = None;
+        let mut reached_invalid: Vec<Descent> = Vec::new();
         let mut reached = 0;
         let mut tried = 0;
         for index in 0..total {
             if stop() {
                 sort(&mut solutions);
+                let closest = closest.map(|d| Box::new(self.attempt(d)));
                 return Err(IkError::Interrupted {
                     solutions,
                     closest,
@@ -129,37 +133,27 @@ impl IkSolver {
             let seed = seeds::seed(index, current, &home, &lower, &upper, &mut rng);
             tried += 1;
             let d = self.descend(goal, seed, &lower, &upper);
-            let verdict = self.checker.evaluate(&d.q, self.checker_cutoff());
-            let attempt = |d: &Descent| IkAttempt {
-                q: d.q.clone(),
-                pose: d.pose,
-                position_error: d.errors.0,
-                angle_error: d.errors.1,
-                verdict,
-            };
-            let weighted = d.errors.0 + self.settings.orientation_scale * d.errors.1;
-            if closest.as_ref().is_none_or(|c| {
-                weighted < c.position_error + self.settings.orientation_scale * c.angle_error
-            }) {
-                closest = Some(Box::new(attempt(&d)));
+            let scale = self.settings.orientation_scale;
+            let weighted = |d: &Descent| d.errors.0 + scale * d.errors.1;
+            if closest.as_ref().is_none_or(|c| weighted(&d) < weighted(c)) {
+                closest = Some(d.clone());
             }
             if !d.met {
                 continue;
             }
             reached += 1;
-            if !verdict.is_valid() {
-                let s = self.checker.settings();
-                let slack = (verdict.min_distance - s.clearance)
-                    .min(verdict.min_self_distance - s.self_clearance)
-                    .min(verdict.limit_slack);
-                if clearest_invalid
-                    .as_ref()
-                    .is_none_or(|(best, _)| slack > *best)
-                {
-                    clearest_invalid = Some((slack, Box::new(attempt(&d))));
+            // Decided first, at the first margin passed; measured only if valid.
+            let verdict = if self.checker.decide(&d.q) {
+                Some(self.checker.evaluate(&d.q, self.checker_cutoff()))
+            } else {
+                None
+            };
+            let Some(verdict) = verdict.filter(StateVerdict::is_valid) else {
+                if solutions.is_empty() {
+                    reached_invalid.push(d);
                 }
                 continue;
-            }
+            };
             let joint_distance = distance(&d.q, current);
             let shortfall = (self.settings.prefer_clearance - verdict.min_distance).max(0.0);
             let solution = IkSolution {
@@ -187,12 +181,27 @@ impl IkSolver {
             sort(&mut solutions);
             return Ok(solutions);
         }
-        if let Some((_, closest)) = clearest_invalid {
-            return Err(IkError::InCollision { closest, reached });
+        // The clearest of the attempts that reached the goal in collision.
+        let mut clearest: Option<(f64, IkAttempt)> = None;
+        for d in reached_invalid {
+            let attempt = self.attempt(d);
+            let (v, s) = (&attempt.verdict, self.checker.settings());
+            let slack = (v.min_distance - s.clearance)
+                .min(v.min_self_distance - s.self_clearance)
+                .min(v.limit_slack);
+            if clearest.as_ref().is_none_or(|(best, _)| slack > *best) {
+                clearest = Some((slack, attempt));
+            }
+        }
+        if let Some((_, closest)) = clearest {
+            return Err(IkError::InCollision {
+                closest: Box::new(closest),
+                reached,
+            });
         }
         match closest {
             Some(closest) => Err(IkError::Unreachable {
-                closest,
+                closest: Box::new(self.attempt(closest)),
                 seeds: tried,
             }),
             None => Err(AloaError::InvalidSetting {
@@ -200,6 +209,18 @@ impl IkSolver {
                 reason: "no seed was tried".into(),
             }
             .into()),
+        }
+    }
+
+    /// The attempt `d`, with the checker's verdict at its `q` measured.
+    fn attempt(&mut self, d: Descent) -> IkAttempt {
+        let verdict = self.checker.evaluate(&d.q, self.checker_cutoff());
+        IkAttempt {
+            q: d.q,
+            pose: d.pose,
+            position_error: d.errors.0,
+            angle_error: d.errors.1,
+            verdict,
         }
     }
 

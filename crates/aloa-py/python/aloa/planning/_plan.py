@@ -409,8 +409,12 @@ def plan(
         if exact and simplify and simplify_time > 0 and not stop["flag"]:
             unsimplified = waypoints
             t = time.perf_counter()
+            # A failed shortcut is dropped: its violation is not measured.
             waypoints, known = shortcut(
-                waypoints, validator.certify, t + float(simplify_time), stopped
+                waypoints,
+                lambda a, b: validator.certify(a, b, explain=False),
+                t + float(simplify_time),
+                stopped,
             )
             simplification_time = time.perf_counter() - t
     finally:
