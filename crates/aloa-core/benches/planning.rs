@@ -96,6 +96,26 @@ fn states(checker: &mut StateChecker, count: usize) -> Vec<Vec<f64>> {
     out
 }
 
+/// States drawn uniformly within the joint limits by a splitmix64 stream, valid or not.
+fn drawn_states(robot: &Robot, count: usize) -> Vec<Vec<f64>> {
+    let mut s: u64 = 11;
+    let mut unit = || {
+        s = s.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = s;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let l = robot.limits();
+    (0..count)
+        .map(|_| {
+            (0..robot.dof())
+                .map(|j| l.q_min[j] + unit() * (l.q_max[j] - l.q_min[j]))
+                .collect()
+        })
+        .collect()
+}
+
 fn planning(c: &mut Criterion) {
     let (robot, arm) = panda();
     let scene = clutter();
@@ -125,6 +145,43 @@ fn planning(c: &mut Criterion) {
         b.iter(|| {
             i = (i + 1) % qs.len();
             black_box(checker.check(black_box(&qs[i])).unwrap())
+        })
+    });
+    // What a sampling planner asks: states drawn anywhere in the joint limits (most in
+    // collision with the table, the boards or the arm itself), valid or not.
+    let drawn = drawn_states(&robot, 256);
+    let valid = drawn.iter().filter(|q| checker.is_valid(q)).count();
+    println!("{arm}: {valid} of {} drawn states are valid", drawn.len());
+    group.bench_function("state_is_valid_drawn", |b| {
+        b.iter(|| {
+            i = (i + 1) % drawn.len();
+            black_box(checker.is_valid(black_box(&drawn[i])))
+        })
+    });
+    // The planner's motion check: from a valid state towards a drawn one, 0.5 rad long
+    // (the default planner range), certified or not; a fresh validator each time would
+    // measure allocation, so the ends kept from the last segments are what a tree reuses.
+    let motions: Vec<(Vec<f64>, Vec<f64>)> = qs
+        .iter()
+        .zip(drawn.iter().cycle())
+        .map(|(a, b)| {
+            let d: Vec<f64> = a.iter().zip(b).map(|(x, y)| y - x).collect();
+            let norm = d.iter().map(|x| x * x).sum::<f64>().sqrt().max(1e-12);
+            let end = a
+                .iter()
+                .zip(&d)
+                .map(|(x, dx)| x + 0.5 * dx / norm)
+                .collect();
+            (a.clone(), end)
+        })
+        .collect();
+    let mut planner_validator =
+        MotionValidator::new(checker.clone(), CertifySettings::default()).unwrap();
+    group.bench_function("check_motion_towards_drawn", |b| {
+        b.iter(|| {
+            i = (i + 1) % motions.len();
+            let (a, q1) = &motions[i];
+            black_box(planner_validator.check_motion(a, q1))
         })
     });
     let mut validator = MotionValidator::new(checker.clone(), CertifySettings::default()).unwrap();
