@@ -58,13 +58,15 @@ BASE_CLEAR = 0.3  # m: the box's line keeps this (horizontally) from the base ax
 
 
 def crossing(problem: problems.Problem, speed: float) -> dict[str, Any] | None:
-    """Where and how the box crosses: the first reach's hand half way through its first
-    plan, and a horizontal velocity across the hand's way there (None if it did not reach
-    or its plan has no motion)."""
+    """Where and how the box crosses: the first reach's hand half way through the first
+    plan it followed, and a horizontal velocity across the hand's way there (None if it
+    did not reach or followed no plan). A partial plan in a still scene is searched again,
+    not followed (its ``started`` is None), so the first plan is not always the one."""
     first, _ = peer_aloa.run_reach(problem, seed=SEED)
-    if not first.reached or not first.plans or first.plans[0].plan is None:
+    followed = [r for r in first.plans if r.plan is not None and r.started is not None]
+    if not first.reached or not followed:
         return None
-    record = first.plans[0]
+    record = followed[0]
     t_cross = record.started + 0.5 * record.plan.duration
     k = int(np.searchsorted(first.t, t_cross))
     k = min(max(k, 1), len(first.t) - 2)
