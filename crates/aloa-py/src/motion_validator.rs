@@ -143,7 +143,8 @@ impl PyMotionValidator {
         })
     }
 
-    /// `True` if `q` is a valid state (see :meth:`check`): the planner's per-state call.
+    /// `True` if `q` is a valid state (see :meth:`check`): the planner's per-state call,
+    /// decided at the first margin passed unless `q` is a kept segment end.
     fn is_valid(&mut self, q: &Bound<'_, PyAny>) -> PyResult<bool> {
         let q = read_q(q, "q", self.inner.checker().robot().dof())?;
         guard(|| Ok(self.inner.is_valid(&q)))

@@ -87,7 +87,8 @@ impl PyStateChecker {
     }
 
     /// `True` if `q` is valid: the planner's per-state call (a list of floats is read
-    /// without numpy).
+    /// without numpy). Decided at the first margin passed, with no distance measured:
+    /// :meth:`check` gives the same state's numbers.
     fn is_valid(&mut self, q: &Bound<'_, PyAny>) -> PyResult<bool> {
         let q = read_q(q, "q", self.inner.robot().dof())?;
         guard(|| Ok(self.inner.is_valid(&q)))
