@@ -63,6 +63,7 @@ mod link_motion;
 mod link_polytope;
 #[cfg(feature = "serde")]
 mod link_polytope_serde;
+mod lower_bounds;
 mod margin_test;
 mod motion;
 mod obstacle;
