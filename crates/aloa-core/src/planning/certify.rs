@@ -22,7 +22,7 @@
 //! it (a lower bound). The joint limits need no bisection: the bounds form a box, and a
 //! segment between two states inside it stays inside.
 
-use super::checker::{StateChecker, StateVerdict};
+use super::checker::{StateChecker, StateVerdict, Violation};
 use super::state_cache::StateCache;
 use super::swept::SweptRadii;
 use crate::error::AloaError;
@@ -129,6 +129,10 @@ pub struct MotionValidator {
     queue: std::collections::VecDeque<Piece>,
     q: Vec<f64>,
     dq: Vec<f64>,
+    /// Half of a piece's joint displacement (the halves a midpoint ends).
+    dq_half: Vec<f64>,
+    /// What a midpoint's row must reach for both its halves to pass, slot by slot.
+    needs: Vec<f64>,
 }
 
 impl MotionValidator {
@@ -173,6 +177,8 @@ impl MotionValidator {
             queue: crate::memory::try_with_capacity(states, "certificate pieces")?.into(),
             q: vec![0.0; n],
             dq: vec![0.0; n],
+            dq_half: vec![0.0; n],
+            needs: crate::memory::try_filled(width, 0.0, "certificate needs")?,
         })
     }
 
@@ -337,7 +343,7 @@ impl MotionValidator {
             // Rows 0 and 1 hold the ends.
             let row = bisections + 1;
             let q = std::mem::take(&mut self.q);
-            let verdict = self.evaluate_row(row, &q, explain);
+            let verdict = self.evaluate_midpoint(row, &q, explain, &piece);
             self.q = q;
             out.evaluations += 1;
             if !verdict.is_valid() {
@@ -438,6 +444,93 @@ impl MotionValidator {
             );
         }
         verdict
+    }
+
+    /// [`evaluate_row`](Self::evaluate_row) for the midpoint `q` of `piece` (with
+    /// `self.dq` the piece's displacement): each slot of its row is measured exactly only
+    /// where the boxes' bound falls short of what the two halves it ends need to pass
+    /// ([`DistanceData::lower_bounds`](crate::DistanceData::lower_bounds)). A half that
+    /// another slot makes fail is bisected again; a slot left at the boxes' bound then
+    /// costs at most a further bisection, never a wrong certificate. Not kept (a midpoint
+    /// is rarely a later segment's end), so its verdict's distances are not measured.
+    fn evaluate_midpoint(
+        &mut self,
+        row: usize,
+        q: &[f64],
+        explain: bool,
+        piece: &Piece,
+    ) -> StateVerdict {
+        let Some(limits) = self.checker.place(q) else {
+            return StateVerdict::not_finite();
+        };
+        let violation = limits.violation.or_else(|| self.checker.placed_violation());
+        if let Some(violation) = violation {
+            if !explain {
+                return limits.unmeasured(violation);
+            }
+            let verdict = self
+                .checker
+                .measure(limits, self.checker.settings().bound_cutoff);
+            if !verdict.is_valid() {
+                return verdict;
+            }
+        }
+        let (w, wr) = self.row_widths();
+        let nj = self.radii.n_joints();
+        self.radii.radii_at(
+            self.checker.kinematics(),
+            self.checker.placed_links(),
+            &mut self.radii_rows[row * wr..(row + 1) * wr],
+        );
+        for (h, d) in self.dq_half.iter_mut().zip(&self.dq) {
+            *h = 0.5 * d;
+        }
+        let (clearance, self_clearance, cutoff) = {
+            let s = self.checker.settings();
+            (s.clearance, s.self_clearance, s.bound_cutoff)
+        };
+        let radii =
+            |r: usize, link: usize| &self.radii_rows[r * wr + link * nj..r * wr + (link + 1) * nj];
+        // Half [a, mid] passes slot k if d(a) + d(mid) − λ ≥ 2c: d(mid) ≥ 2c + λ − d(a).
+        let need = |k: usize, first: usize, links: &[usize], margin: f64| {
+            let mut most = f64::NEG_INFINITY;
+            for &other in &[piece.row_a, piece.row_b] {
+                let lambda: f64 = links
+                    .iter()
+                    .map(|&l| {
+                        self.radii.displacement_bound_at(
+                            l,
+                            first,
+                            &self.dq_half,
+                            radii(other, l),
+                            radii(row, l),
+                        )
+                    })
+                    .sum();
+                most = most.max(2.0 * margin + lambda - self.rows[other * w + k]);
+            }
+            most
+        };
+        let mut needs = std::mem::take(&mut self.needs);
+        for (k, slot) in needs.iter_mut().enumerate().take(self.n_links) {
+            *slot = need(k, 0, &[k], clearance);
+        }
+        for (p, &(a, b)) in self.self_pairs.iter().enumerate() {
+            let first = self.radii.first_joint_between(a, b);
+            needs[self.n_links + p] = need(self.n_links + p, first, &[a, b], self_clearance);
+        }
+        let measured = self.checker.distances().lower_bounds(
+            self.checker.scene(),
+            self.checker.placed_links(),
+            cutoff,
+            &needs,
+            &mut self.rows[row * w..(row + 1) * w],
+        );
+        self.needs = needs;
+        if measured.is_err() {
+            return StateVerdict::not_finite();
+        }
+        limits.unmeasured(Violation::None)
     }
 
     /// Checks `q` and, if it is valid, writes its distance lower bounds into row `row`:
