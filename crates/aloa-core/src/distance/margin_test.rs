@@ -36,7 +36,7 @@ impl DistanceData {
     ///
     /// # Performance
     /// A traversal of the scene's tree per link with the margin as cutoff and a decision
-    /// per candidate ([`within_margin`](super::query::within_margin)), then a box gap per
+    /// per candidate (GJK stopped at the margin for two polytopes), then a box gap per
     /// self pair and a decision for those within the self margin; no allocation.
     pub fn first_pair_within(
         &self,
