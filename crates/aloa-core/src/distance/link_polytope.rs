@@ -172,12 +172,19 @@ impl PartialEq for LinkPolytope {
     }
 }
 
-/// The box of `model`'s vertices moved by `pose`.
+/// The box of `model`'s vertices moved by `pose`: one rotation matrix for them all (a
+/// placement runs this over every hull vertex, and a matrix product is cheaper than a
+/// quaternion rotation).
 fn vertex_box(model: &ConvexModel, pose: &Isometry3<f64>) -> Aabb {
-    model
-        .points
-        .iter()
-        .fold(Aabb::EMPTY, |b, v| b.merged(&Aabb::point(&(pose * v))))
+    let rotation = pose.rotation.to_rotation_matrix();
+    let (r, t) = (rotation.matrix(), pose.translation.vector);
+    let mut b = Aabb::EMPTY;
+    for v in &model.points {
+        let w = r * v.coords + t;
+        b.min.coords = b.min.coords.inf(&w);
+        b.max.coords = b.max.coords.sup(&w);
+    }
+    b
 }
 
 fn finite(p: &Point3<f64>) -> bool {
