@@ -118,25 +118,7 @@ where
     G1: SupportMap + Extent + ?Sized,
     G2: SupportMap + Extent + ?Sized,
 {
-    let pos12 = link.pose.inverse() * *obstacle.pose;
-    let mut simplex = VoronoiSimplex::new();
-    let init = (pos12.translation)
-        .try_normalize()
-        .unwrap_or(parry3d_f64::math::Vector::X);
-    simplex.reset(CsoPoint::from_shapes(
-        &pos12,
-        link.shape,
-        obstacle.shape,
-        init,
-    ));
-    match gjk::closest_points(
-        &pos12,
-        link.shape,
-        obstacle.shape,
-        max_dist,
-        true,
-        &mut simplex,
-    ) {
+    match run_gjk(link, obstacle, max_dist, true) {
         GJKResult::NoIntersection(_) => None,
         GJKResult::ClosestPoints(p1, p2, _) => {
             // Witnesses in the link's frame.
@@ -178,6 +160,25 @@ where
     G1: SupportMap + ?Sized,
     G2: SupportMap + ?Sized,
 {
+    !matches!(
+        run_gjk(link, obstacle, max_dist, false),
+        GJKResult::NoIntersection(_)
+    )
+}
+
+/// Parry's GJK between the two, in the link's frame, started along the line between their
+/// frames' origins: its witnesses (`exact_dist`) or only its verdict, stopped once the
+/// distance is proved beyond `max_dist`.
+fn run_gjk<G1, G2>(
+    link: &PlacedPolytope<'_, G1>,
+    obstacle: &PlacedPolytope<'_, G2>,
+    max_dist: f64,
+    exact_dist: bool,
+) -> GJKResult
+where
+    G1: SupportMap + ?Sized,
+    G2: SupportMap + ?Sized,
+{
     let pos12 = link.pose.inverse() * *obstacle.pose;
     let mut simplex = VoronoiSimplex::new();
     let init = (pos12.translation)
@@ -189,16 +190,13 @@ where
         obstacle.shape,
         init,
     ));
-    !matches!(
-        gjk::closest_points(
-            &pos12,
-            link.shape,
-            obstacle.shape,
-            max_dist,
-            false,
-            &mut simplex
-        ),
-        GJKResult::NoIntersection(_)
+    gjk::closest_points(
+        &pos12,
+        link.shape,
+        obstacle.shape,
+        max_dist,
+        exact_dist,
+        &mut simplex,
     )
 }
 
