@@ -22,7 +22,7 @@
 //! it (a lower bound). The joint limits need no bisection: the bounds form a box, and a
 //! segment between two states inside it stays inside.
 
-use super::checker::{StateChecker, StateVerdict, Violation};
+use super::checker::{LimitScan, StateChecker, StateVerdict, Violation};
 use super::state_cache::StateCache;
 use super::swept::SweptRadii;
 use crate::error::AloaError;
@@ -108,6 +108,14 @@ struct Piece {
     b: f64,
     row_a: usize,
     row_b: usize,
+}
+
+/// A state placed and decided ([`MotionValidator::decide`]).
+enum Decided {
+    /// Placed, with its limit scan and whether it passes a margin (to be measured).
+    Placed { limits: LimitScan, violated: bool },
+    /// The verdict that ends its evaluation.
+    Ended(StateVerdict),
 }
 
 /// The certifying motion validator. See the module documentation.
@@ -446,6 +454,22 @@ impl MotionValidator {
         verdict
     }
 
+    /// Places `q` and decides it at its first margin passed ([`StateChecker::is_valid`]'s
+    /// test): its limit scan and whether a margin is passed, or the verdict that ends the
+    /// evaluation (not finite, or passed and not to be `explain`ed: named, not measured).
+    fn decide(&mut self, q: &[f64], explain: bool) -> Decided {
+        let Some(limits) = self.checker.place(q) else {
+            return Decided::Ended(StateVerdict::not_finite());
+        };
+        match limits.violation.or_else(|| self.checker.placed_violation()) {
+            Some(violation) if !explain => Decided::Ended(limits.unmeasured(violation)),
+            violation => Decided::Placed {
+                limits,
+                violated: violation.is_some(),
+            },
+        }
+    }
+
     /// [`evaluate_row`](Self::evaluate_row) for the midpoint `q` of `piece` (with
     /// `self.dq` the piece's displacement): each slot of its row is measured exactly only
     /// where the boxes' bound falls short of what the two halves it ends need to pass
@@ -460,14 +484,11 @@ impl MotionValidator {
         explain: bool,
         piece: &Piece,
     ) -> StateVerdict {
-        let Some(limits) = self.checker.place(q) else {
-            return StateVerdict::not_finite();
+        let (limits, violated) = match self.decide(q, explain) {
+            Decided::Placed { limits, violated } => (limits, violated),
+            Decided::Ended(verdict) => return verdict,
         };
-        let violation = limits.violation.or_else(|| self.checker.placed_violation());
-        if let Some(violation) = violation {
-            if !explain {
-                return limits.unmeasured(violation);
-            }
+        if violated {
             let verdict = self
                 .checker
                 .measure(limits, self.checker.settings().bound_cutoff);
@@ -543,15 +564,10 @@ impl MotionValidator {
     /// tolerance of its margin).
     fn evaluate_row(&mut self, row: usize, q: &[f64], explain: bool) -> StateVerdict {
         let cutoff = self.checker.settings().bound_cutoff;
-        let Some(limits) = self.checker.place(q) else {
-            return StateVerdict::not_finite();
+        let limits = match self.decide(q, explain) {
+            Decided::Placed { limits, .. } => limits,
+            Decided::Ended(verdict) => return verdict,
         };
-        let violation = limits.violation.or_else(|| self.checker.placed_violation());
-        if let Some(violation) = violation {
-            if !explain {
-                return limits.unmeasured(violation);
-            }
-        }
         let verdict = self.checker.measure(limits, cutoff);
         if !verdict.is_valid() {
             return verdict;
