@@ -16,6 +16,7 @@ use aloa_core::planning::{
     CertifySettings, CheckerSettings, IkGoal, IkSettings, IkSolver, JointTrajectory,
     MotionValidator, StateChecker,
 };
+use aloa_core::rng::SplitMix64;
 use aloa_core::robot::MeshShape;
 use aloa_core::{
     forward_kinematics, placed, update_placements, DistanceData, KinematicsData, LimitsUpdate,
@@ -76,19 +77,12 @@ fn clutter() -> Scene {
     ])
 }
 
-/// Valid states drawn by a splitmix64 stream near the ready pose.
+/// Valid states drawn by the crate's splitmix64 near the ready pose.
 fn states(checker: &mut StateChecker, count: usize) -> Vec<Vec<f64>> {
-    let mut s: u64 = 7;
-    let mut unit = || {
-        s = s.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = s;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rng = SplitMix64::new(7);
     let mut out = Vec::new();
     while out.len() < count {
-        let q: Vec<f64> = READY.iter().map(|x| x + 1.2 * (unit() - 0.5)).collect();
+        let q: Vec<f64> = READY.iter().map(|x| x + 1.2 * (rng.unit() - 0.5)).collect();
         if checker.is_valid(&q) {
             out.push(q);
         }
@@ -96,21 +90,14 @@ fn states(checker: &mut StateChecker, count: usize) -> Vec<Vec<f64>> {
     out
 }
 
-/// States drawn uniformly within the joint limits by a splitmix64 stream, valid or not.
+/// States drawn uniformly within the joint limits by the crate's splitmix64, valid or not.
 fn drawn_states(robot: &Robot, count: usize) -> Vec<Vec<f64>> {
-    let mut s: u64 = 11;
-    let mut unit = || {
-        s = s.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = s;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rng = SplitMix64::new(11);
     let l = robot.limits();
     (0..count)
         .map(|_| {
             (0..robot.dof())
-                .map(|j| l.q_min[j] + unit() * (l.q_max[j] - l.q_min[j]))
+                .map(|j| l.q_min[j] + rng.unit() * (l.q_max[j] - l.q_min[j]))
                 .collect()
         })
         .collect()
