@@ -6,11 +6,9 @@
 mod common;
 
 use aloa_core::distance::{distance_link_link, DistanceData};
-use aloa_core::kinematics::{forward_kinematics, KinematicsData};
-use aloa_core::placed;
-use common::planning::{arms, random_q, random_scene};
+use aloa_core::kinematics::KinematicsData;
+use common::planning::{arms, placed_at, random_q, random_scene};
 use common::Rng;
-use nalgebra::DVector;
 
 #[test]
 fn lower_bounds_bound_below_and_are_exact_where_needed() {
@@ -27,13 +25,7 @@ fn lower_bounds_bound_below_and_are_exact_where_needed() {
             let mut kin = KinematicsData::new(&robot);
             for _ in 0..30 {
                 let q = random_q(&robot, &mut rng);
-                forward_kinematics(
-                    &robot,
-                    &mut kin,
-                    DVector::from_column_slice(&q).as_view(),
-                    DVector::zeros(robot.dof()).as_view(),
-                );
-                let links = placed(robot.link_geometry(), &kin).unwrap();
+                let links = placed_at(&robot, &mut kin, &q);
                 let cutoff = rng.uniform(0.02, 0.3);
                 // The exact slots, capped at the cutoff.
                 let mut truth: Vec<f64> = links

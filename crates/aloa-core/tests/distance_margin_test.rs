@@ -6,11 +6,10 @@
 mod common;
 
 use aloa_core::distance::{distance_link_link, DistanceData, Obstacle, PairWithin, Scene};
-use aloa_core::kinematics::{forward_kinematics, KinematicsData};
-use aloa_core::placed;
-use common::planning::{arms, random_q, random_scene};
+use aloa_core::kinematics::KinematicsData;
+use common::planning::{arms, placed_at, random_q, random_scene};
 use common::Rng;
-use nalgebra::{DVector, Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
 /// GJK's tolerance at the margin: a pair this close to it may be called either way.
 const TOLERANCE: f64 = 1e-7;
@@ -74,13 +73,7 @@ fn the_first_pair_within_agrees_with_every_pair_measured() {
             let mut kin = KinematicsData::new(&robot);
             for _ in 0..40 {
                 let q = random_q(&robot, &mut rng);
-                forward_kinematics(
-                    &robot,
-                    &mut kin,
-                    DVector::from_column_slice(&q).as_view(),
-                    DVector::zeros(robot.dof()).as_view(),
-                );
-                let links = placed(robot.link_geometry(), &kin).unwrap();
+                let links = placed_at(&robot, &mut kin, &q);
                 let (clearance, self_clearance) = (rng.uniform(0.0, 0.1), rng.uniform(0.0, 0.02));
                 let found = data
                     .first_pair_within(&scene, &links, clearance, self_clearance)
@@ -146,17 +139,11 @@ fn the_first_pair_within_refuses_what_compute_refuses() {
     ]);
     let data = DistanceData::new(robot.link_geometry().len(), &scene);
     let other = Scene::new(vec![]);
-    let kin = {
-        let mut kin = KinematicsData::new(&robot);
-        forward_kinematics(
-            &robot,
-            &mut kin,
-            DVector::zeros(robot.dof()).as_view(),
-            DVector::zeros(robot.dof()).as_view(),
-        );
-        kin
-    };
-    let links = placed(robot.link_geometry(), &kin).unwrap();
+    let links = placed_at(
+        &robot,
+        &mut KinematicsData::new(&robot),
+        &vec![0.0; robot.dof()],
+    );
     assert!(data.first_pair_within(&other, &links, 0.01, 0.0).is_err());
     assert!(data
         .first_pair_within(&scene, &links[1..], 0.01, 0.0)

@@ -9,12 +9,10 @@
 mod common;
 
 use aloa_core::distance::distance_link_link;
-use aloa_core::kinematics::{forward_kinematics, KinematicsData};
-use aloa_core::placed;
+use aloa_core::kinematics::KinematicsData;
 use aloa_core::planning::{CheckerSettings, StateChecker, Violation};
-use common::planning::{arms, random_q, random_scene};
+use common::planning::{arms, placed_at, random_q, random_scene};
 use common::Rng;
-use nalgebra::DVector;
 
 #[test]
 fn verdicts_match_pairwise_brute_force() {
@@ -32,13 +30,7 @@ fn verdicts_match_pairwise_brute_force() {
         for _ in 0..60 {
             let q = random_q(&robot, &mut rng);
             let v = checker.check(&q).unwrap();
-            forward_kinematics(
-                &robot,
-                &mut kin,
-                DVector::from_column_slice(&q).as_view(),
-                DVector::zeros(robot.dof()).as_view(),
-            );
-            let links = placed(robot.link_geometry(), &kin).unwrap();
+            let links = placed_at(&robot, &mut kin, &q);
             let mut min = f64::INFINITY;
             for l in &links {
                 for o in scene.obstacles() {
@@ -130,13 +122,7 @@ fn a_cloned_distance_workspace_lists_the_same_pairs() {
     let mut copy = original.clone();
     for _ in 0..20 {
         let q = random_q(&robot, &mut rng);
-        forward_kinematics(
-            &robot,
-            &mut kin,
-            DVector::from_column_slice(&q).as_view(),
-            DVector::zeros(robot.dof()).as_view(),
-        );
-        let links = placed(robot.link_geometry(), &kin).unwrap();
+        let links = placed_at(&robot, &mut kin, &q);
         original.compute(&scene, &links, 0.3).unwrap();
         copy.compute(&scene, &links, 0.3).unwrap();
         assert_eq!(original.pairs(), copy.pairs());

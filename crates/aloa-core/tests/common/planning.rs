@@ -1,7 +1,9 @@
 //! Robots and scenes for the planning tests: arms with capsule, box and hull links, and
 //! random obstacle scenes around them.
 
-use aloa_core::{LinkGeometry, Obstacle, Robot, Scene};
+use aloa_core::kinematics::{forward_kinematics, KinematicsData};
+use aloa_core::{placed, LinkGeometry, LinkShape, Obstacle, Robot, Scene};
+use nalgebra::DVector;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
 use super::Rng;
@@ -93,4 +95,15 @@ pub fn shape_points(shape: &aloa_core::LinkShape) -> Vec<Point3<f64>> {
         aloa_core::LinkShape::Polytope(p) => p.vertices(),
         _ => Vec::new(),
     }
+}
+
+/// The robot's link shapes at configuration `q` (at rest), through `kin`.
+pub fn placed_at(robot: &Robot, kin: &mut KinematicsData, q: &[f64]) -> Vec<LinkShape> {
+    forward_kinematics(
+        robot,
+        kin,
+        DVector::from_column_slice(q).as_view(),
+        DVector::zeros(robot.dof()).as_view(),
+    );
+    placed(robot.link_geometry(), kin).unwrap()
 }
