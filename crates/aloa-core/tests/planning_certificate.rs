@@ -181,8 +181,16 @@ fn bad_segments_are_errors_and_invalid_ends_are_collisions() {
     nan[2] = f64::NAN;
     assert!(v.certify(&q0, &nan).is_err());
     assert!(!v.check_motion(&q0, &nan));
+    // The planner's state decision refuses what is not finite, and what is outside the
+    // limits, as the verdict does.
+    let mut infinite = q0.clone();
+    infinite[2] = f64::INFINITY;
+    for bad in [&nan, &infinite] {
+        assert!(!v.is_valid(bad) && !v.checker_mut().is_valid(bad));
+    }
     let mut out = q0.clone();
     out[1] = robot.limits().q_max[1] + 0.1;
+    assert!(!v.is_valid(&out) && !v.checker_mut().check(&out).unwrap().is_valid());
     let c = v.certify(&q0, &out).unwrap();
     assert_eq!(c.status, CertificateStatus::Collision);
     assert_eq!(c.at, 1.0);

@@ -331,22 +331,13 @@ impl StateChecker {
     /// exactly. The same answer as [`evaluate`](Self::evaluate)`(q, …).is_valid()` up to
     /// GJK's tolerance at the margin, where this one says invalid.
     pub(crate) fn decide(&mut self, q: &[f64]) -> bool {
-        if !q.iter().all(|x| x.is_finite()) {
-            return false;
-        }
+        // The limits before the kinematics (NaN is outside them; `place` refuses the
+        // rest of what is not finite), so that a state outside them is never placed.
         let inside = q
             .iter()
             .enumerate()
             .all(|(i, &x)| x >= self.lower[i] && x <= self.upper[i]);
-        inside
-            && matches!(
-                self.place(q),
-                Some(LimitScan {
-                    violation: None,
-                    ..
-                })
-            )
-            && self.placed_violation().is_none()
+        inside && self.place(q).is_some() && self.placed_violation().is_none()
     }
 
     /// The first margin passed at the placed configuration, if any, found by
