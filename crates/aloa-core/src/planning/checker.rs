@@ -331,13 +331,28 @@ impl StateChecker {
     /// exactly. The same answer as [`evaluate`](Self::evaluate)`(q, …).is_valid()` up to
     /// GJK's tolerance at the margin, where this one says invalid.
     pub(crate) fn decide(&mut self, q: &[f64]) -> bool {
+        self.place_if_valid(q).is_some()
+    }
+
+    /// The verdict on `q` (of the right size) if [`decide`](Self::decide) finds it valid,
+    /// measured with `cutoff` at the one placement; `None` without measuring if not.
+    pub(crate) fn measure_if_valid(&mut self, q: &[f64], cutoff: f64) -> Option<StateVerdict> {
+        self.place_if_valid(q)
+            .map(|limits| self.measure(limits, cutoff))
+    }
+
+    /// [`decide`](Self::decide), leaving `q` placed and its limit scan to measure.
+    fn place_if_valid(&mut self, q: &[f64]) -> Option<LimitScan> {
         // The limits before the kinematics (NaN is outside them; `place` refuses the
         // rest of what is not finite), so that a state outside them is never placed.
         let inside = q
             .iter()
             .enumerate()
             .all(|(i, &x)| x >= self.lower[i] && x <= self.upper[i]);
-        inside && self.place(q).is_some() && self.placed_violation().is_none()
+        if !inside {
+            return None;
+        }
+        self.place(q).filter(|_| self.placed_violation().is_none())
     }
 
     /// The first margin passed at the placed configuration, if any, found by

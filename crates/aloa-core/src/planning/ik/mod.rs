@@ -143,11 +143,7 @@ impl IkSolver {
             }
             reached += 1;
             // Decided first, at the first margin passed; measured only if valid.
-            let verdict = if self.checker.decide(&d.q) {
-                Some(self.checker.evaluate(&d.q, self.checker_cutoff()))
-            } else {
-                None
-            };
+            let verdict = self.checker.measure_if_valid(&d.q, self.checker_cutoff());
             let Some(verdict) = verdict.filter(StateVerdict::is_valid) else {
                 if solutions.is_empty() {
                     reached_invalid.push(d);
